@@ -1,0 +1,295 @@
+"""Benchmark of the knowledge base's queries: rdflib memory store vs Oxigraph.
+
+Prints one JSON line per case::
+
+    {"name": "divergence", "store": "oxigraph", "objects": 1000, "humans": 5,
+     "median_s": ..., "p90_s": ..., "runs": ...}
+
+then one final line with the speed-ups and the acceptance checks (divergence for 1000 objects
+x 5 humans under 10 ms median on the default store; at least 20x faster than rdflib memory at
+500 objects).
+
+The data are synthetic and built through the public API only: a generated `Domain` (object
+types, tables, rooms, colours), the robot's facts (each object on a table, in a room, next to
+another object) and each human's perceived beliefs, of which 10% diverge (the robot moved the
+object afterwards) and 2% are withdrawn.
+
+Cases:
+- ``divergence``: `KnowledgeBase.divergences()` for all humans, as on a dialogue turn: the
+  robot moved one object since the last call (untimed), the KB re-asks about what changed;
+- ``divergence_one``: the same for one human;
+- ``divergence_full``: ``divergences(fresh=True)``: the whole cross-graph query from scratch
+  (the first call, or after an import);
+- ``match``: "the <colour> <type> on <table>" in a human's view (individual landmark);
+- ``match_class``: "the <colour> <type> on a table" (class landmark);
+- ``match_subclass_path``: the same as ``match`` by hand with ``rdfs:subClassOf*`` instead
+  of the materialised class closure (through `KnowledgeBase.sparql`), to measure the choice;
+- ``perceive``: one human perceiving 100 objects of which 10 moved (the reasoner's write path).
+
+Usage: ``python benchmarks/bench_kb.py [--quick]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+from rdflib import OWL, RDF, RDFS, Graph, Literal, Namespace
+
+from kb import Description, KBConfig, KnowledgeBase
+from ontology.domain import (
+    Attribute,
+    AttributeValue,
+    Domain,
+    DomainClass,
+    Kind,
+    Relation,
+    Words,
+)
+from ontology.vocabulary import BAHIS, ORO
+
+NS = Namespace("http://example.org/bench#")
+TYPES = [f"Type{i}" for i in range(10)]
+COLOURS = ["red", "brown", "blue", "green", "white", "black", "yellow", "grey"]
+
+
+def bench_domain() -> Domain:
+    """A generated domain: 10 object types, tables, rooms, 8 colours, the core relations."""
+
+    def cls(name: str, kinds: set[Kind], ancestors: set) -> DomainClass:
+        words = Words(name.lower())
+        return DomainClass(NS[name], name, words, frozenset(kinds), frozenset(ancestors))
+
+    classes = {t: cls(t, {Kind.MOVABLE}, {BAHIS.MovableObject}) for t in TYPES}
+    support = {BAHIS.Support, BAHIS.Furniture}
+    classes["Table"] = cls("Table", {Kind.SUPPORT, Kind.FURNITURE}, support)
+    classes["Room"] = DomainClass(BAHIS.Room, "Room", Words("room"), frozenset({Kind.ROOM}))
+    classes["MovableObject"] = DomainClass(
+        BAHIS.MovableObject, "MovableObject", Words("thing"), frozenset({Kind.MOVABLE})
+    )
+    colours = tuple(AttributeValue(NS[c], c, Words(c)) for c in COLOURS)
+    attributes = {
+        "hasColor": Attribute(ORO.hasColor, "hasColor", Words("colour"), BAHIS.Colour, colours)
+    }
+    spatial = BAHIS.spatialRelation
+    relations = {
+        "isOn": Relation(
+            ORO.isOn, "isOn", Words("on"), True, False, True, frozenset({ORO.isAt, spatial})
+        ),
+        "isIn": Relation(
+            ORO.isIn, "isIn", Words("in"), False, False, True, frozenset({ORO.isAt, spatial})
+        ),
+        "isNextTo": Relation(
+            ORO.isNextTo, "isNextTo", Words("next to"), False, True, True, frozenset({spatial})
+        ),
+        "sees": Relation(ORO.sees, "sees", Words("sees"), spatial=False),
+    }
+    graph = Graph()
+    for c in classes.values():
+        graph.add((c.iri, RDF.type, OWL.Class))
+        graph.add((c.iri, RDFS.label, Literal(c.words.label)))
+        for a in c.ancestors:
+            graph.add((c.iri, RDFS.subClassOf, a))
+    return Domain(str(NS), (), graph, classes, attributes, relations, {})
+
+
+class World:
+    """The synthetic state: where each object truly is, and where each human believes it is."""
+
+    def __init__(self, objects: int, humans: int, rng: np.random.Generator) -> None:
+        self.objects = [f"OBJ_{i}" for i in range(objects)]
+        self.tables = [f"TABLE_{i}" for i in range(max(2, objects // 10))]
+        self.rooms = [f"ROOM_{i}" for i in range(5)]
+        self.humans = [f"HUMAN_{i}" for i in range(humans)]
+        self.type_of = {o: TYPES[int(rng.integers(len(TYPES)))] for o in self.objects}
+        self.colour_of = {o: COLOURS[int(rng.integers(len(COLOURS)))] for o in self.objects}
+        self.place: dict[str, int] = {}
+
+    def facts(self, obj: str, table: int) -> list[tuple[str, str]]:
+        return [
+            ("isOn", self.tables[table]),
+            ("isIn", self.rooms[table % len(self.rooms)]),
+            ("isNextTo", self.objects[(self.objects.index(obj) + 1) % len(self.objects)]),
+        ]
+
+
+def build(store: str, objects: int, humans: int, seed: int = 7) -> tuple[KnowledgeBase, World]:
+    """A knowledge base filled through the public API."""
+    rng = np.random.default_rng(seed)
+    world = World(objects, humans, rng)
+    kb = KnowledgeBase(bench_domain(), KBConfig(store=store))
+    kb.add_robot("ROBOT")
+    for h in world.humans:
+        kb.add_human(h)
+    for t in world.tables:
+        kb.add_individual(t, "Table")
+    for r in world.rooms:
+        kb.add_individual(r, "Room")
+    for o in world.objects:
+        kb.add_individual(o, world.type_of[o], attributes={"hasColor": world.colour_of[o]})
+    place = world.place
+    place.update({o: int(rng.integers(len(world.tables))) for o in world.objects})
+    seen = {o: world.facts(o, place[o]) for o in world.objects}
+    for h in world.humans:
+        kb.perceive(h, seen, step=1, cause="looked around")
+    moved = rng.choice(objects, size=max(1, objects // 10), replace=False)
+    for i in moved:  # the robot moved 10% of the objects while nobody looked
+        o = world.objects[int(i)]
+        place[o] = (place[o] + 1) % len(world.tables)
+    kb.update_robot({o: world.facts(o, place[o]) for o in world.objects}, step=2, cause="moved")
+    for h in world.humans:
+        for i in rng.choice(objects, size=max(1, objects // 50), replace=False):
+            kb.withdraw(h, world.objects[int(i)], step=3, cause="saw the place empty")
+    return kb, world
+
+
+def timed(
+    fn: Callable[[], object],
+    runs: int,
+    setup: Callable[[int], object] | None = None,
+    warmup: bool = True,
+) -> dict[str, float | int]:
+    """Median and 90th percentile of ``fn``'s wall time; ``setup(i)`` runs untimed first."""
+    if warmup:  # query texts built, rdflib's parses cached
+        if setup is not None:
+            setup(-1)
+        fn()
+    times = []
+    for i in range(runs):
+        if setup is not None:
+            setup(i)
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    times.sort()
+    return {
+        "median_s": statistics.median(times),
+        "p90_s": times[min(len(times) - 1, int(0.9 * len(times)))],
+        "runs": runs,
+    }
+
+
+def subclass_path_query(
+    kb: KnowledgeBase, human: str, type_name: str, colour: str, table: str
+) -> str:
+    """``match`` written by hand with ``rdfs:subClassOf*`` instead of the materialised types."""
+    ns = kb.domain.namespace
+    return (
+        "SELECT DISTINCT ?x WHERE { GRAPH graph:static { "
+        f"?x a/rdfs:subClassOf* <{ns}{type_name}> . ?x oro:hasColor <{ns}{colour}> }} "
+        f"GRAPH agent:{human} {{ ?x oro:isOn <{ns}{table}> }} }}"
+    )
+
+
+def run_case(store: str, objects: int, humans: int, runs: int, out: list[dict]) -> None:
+    """Builds one world and times every case on it."""
+    kb, world = build(store, objects, humans)
+    human = world.humans[0]
+    probe = world.objects[0]
+    table = world.tables[world.place[probe]]
+    colour = {"hasColor": world.colour_of[probe]}
+    by_landmark = Description(world.type_of[probe], colour, relations=(("isOn", table),))
+    by_class = Description(world.type_of[probe], colour, relations=(("isOn", "Table"),))
+    path_query = subclass_path_query(kb, human, world.type_of[probe], world.colour_of[probe], table)
+    robot_path = kb.sparql(path_query.replace(f"agent:{human}", "graph:robot"))
+    if kb.match(by_landmark) != sorted(r["x"].rsplit("#", 1)[1] for r in robot_path):
+        raise RuntimeError("materialised and rdfs:subClassOf* matching disagree")
+    sample = world.objects[:100]
+    flip = [0]
+
+    def perceive() -> None:
+        # one human perceives 100 objects, 10 of which moved since she last looked
+        flip[0] += 1
+        shift = flip[0] % 2
+        facts = {
+            o: world.facts(o, (world.place[o] + (shift if i < 10 else 0)) % len(world.tables))
+            for i, o in enumerate(sample)
+        }
+        kb.perceive(human, facts, step=10 + flip[0], cause="bench")
+
+    moves = [0]
+
+    def robot_moves_one(_: int) -> None:
+        # a dialogue turn's worth of change: the robot moved one object (untimed)
+        moves[0] += 1
+        o = world.objects[(7 * moves[0]) % objects]
+        world.place[o] = (world.place[o] + 1) % len(world.tables)
+        kb.update_robot({o: world.facts(o, world.place[o])}, step=50 + moves[0])
+
+    kb.divergences()
+    slow = store == "memory" and objects * humans >= 2500
+    cases: list[tuple[str, Callable[[], object], dict]] = [
+        ("divergence", kb.divergences, {"runs": runs, "setup": robot_moves_one}),
+        ("divergence_one", lambda: kb.divergences(human), {"runs": runs, "setup": robot_moves_one}),
+        (
+            "divergence_full",
+            lambda: kb.divergences(fresh=True),
+            {"runs": 1 if slow else runs, "warmup": not slow},
+        ),
+        ("match", lambda: kb.match(by_landmark, agent=human), {"runs": runs * 3}),
+        ("match_class", lambda: kb.match(by_class, agent=human), {"runs": runs * 3}),
+        ("match_subclass_path", lambda: kb.sparql(path_query), {"runs": runs * 3}),
+        ("perceive", perceive, {"runs": runs}),
+    ]
+    for name, fn, options in cases:
+        row = {"name": name, "store": store, "objects": objects, "humans": humans}
+        row.update(timed(fn, **options))
+        out.append(row)
+        print(json.dumps(row), flush=True)
+    kb.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes and few runs (CI)")
+    args = parser.parse_args(argv)
+    if args.quick:
+        grid = [(50, 1), (50, 5), (500, 1), (500, 5), (1000, 5)]
+    else:
+        grid = [(50, 1), (50, 5), (500, 1), (500, 5), (1000, 5), (5000, 1), (5000, 5)]
+    rows: list[dict] = []
+    for objects, humans in grid:
+        for store in ("memory", "oxigraph"):
+            if args.quick and store == "memory" and objects > 500:
+                continue  # rdflib takes ~15 s per full divergence query there
+            if store == "memory":
+                runs = 3 if objects >= 5000 else (5 if objects >= 500 else 15)
+                if args.quick:
+                    runs = 2 if objects >= 500 else 5
+            else:
+                runs = 15 if args.quick else 50
+            run_case(store, objects, humans, runs, rows)
+    print(json.dumps(summary(rows)), flush=True)
+    return 0
+
+
+def summary(rows: list[dict]) -> dict:
+    """Speed-ups of Oxigraph over rdflib memory, and the acceptance checks."""
+    medians = {(r["name"], r["store"], r["objects"], r["humans"]): r["median_s"] for r in rows}
+    speedups = {}
+    for (name, store, objects, humans), median in medians.items():
+        if store == "oxigraph" and (name, "memory", objects, humans) in medians:
+            speedups[f"{name}@{objects}x{humans}"] = round(
+                medians[(name, "memory", objects, humans)] / median, 1
+            )
+    default = KBConfig().store
+    turn = medians.get(("divergence", default, 1000, 5))
+    full = medians.get(("divergence_full", default, 1000, 5))
+    at500 = [speedups.get(f"divergence_full@500x{h}") for h in (1, 5)]
+    return {
+        "name": "summary",
+        "default_store": default,
+        "oxigraph_speedup_over_memory": speedups,
+        "divergence_1000x5_median_s": turn,
+        "divergence_1000x5_under_10ms": turn is not None and turn < 0.010,
+        "divergence_full_1000x5_median_s": full,
+        "divergence_full_500_speedup_at_least_20x": all(s is not None and s >= 20 for s in at500),
+    }
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,446 @@
+"""The HIS belief: hypotheses (partition, last user act, history) and their update.
+
+One turn (spec/dialogue.md, Young et al. 2010):
+
+1. **Split.** Every value the system's last act proposed and every value any reading of the
+   user's turn mentions splits each partition that does not decide it. The two halves share
+   the partition's belief by their prior mass; splitting adds no information.
+2. **Observe.** b′(p, u′, d′) ∝ P(o|u′) · M(u′, p, a_m) · Σ b(p, ·, d), where P(o|u′) is the
+   N-best confidence, M is 1 when the reading is consistent with p and the system act and a
+   factor ε per inconsistency otherwise, and d′ follows deterministically (his/history.py).
+3. **Prune.** Hypotheses beyond the cap (or below a floor) are folded into the best hypothesis
+   of their partition, so no partition loses its support; partitions beyond the cap are merged
+   sibling pair by sibling pair, least believed first, back into the partition they were split
+   from. The cost of a turn is bounded by the caps, however long the dialogue.
+
+Deviations from spec/dialogue.md, and why:
+
+- The user-act type prior P(type(u′)|type(a_m)) is uniform: the parser's confidences already
+  rank the readings of one turn, and the consistency of a reading's type with the system act
+  is in M (an affirm of an offer the partition contradicts costs ε, a negate of one it agrees
+  with too). A hand-set table per pair of act types would add dozens of parameters.
+- M is ε per inconsistent item (and per contradicted proposal) rather than one ε: a reading
+  that contradicts a partition twice is less likely than one that does once.
+- The prior of a split is P(child) normalised over the two children rather than over the
+  parent: the identity rule (his/matching.py) makes object counts non-additive, and the
+  normalised form is what keeps the split belief-preserving anyway.
+- The prior of an object description mixes the share of the robot's objects it matches with
+  a uniform "ontology volume" (weight ``prior_smoothing``): a description that matches nothing
+  in the robot's model (a user's false belief) still gets mass, so a user who insists can
+  still be understood. When belief-aware, the objects it matches in the user's effective view
+  count too (the "database" is both graphs): without that, the robot's counts outweighed what
+  a false-belief user kept saying ("the brown one" for the book on her bedside table) as soon
+  as the speech channel was noisy. Without a divergence both views give the same counts.
+- Accepting without a "yes": after the system informed or denied something about an object X,
+  a user who affirms, or goes on with an inform that does not contradict X's type and static
+  attributes ("ok, bring it to me"), is taken to accept X as her object (factor ε for the
+  partitions that exclude X); so is one who answers an offer of X by only giving the command
+  ("bring it to me"). A "no" to a deny (she insists on her belief) still accepts X as the
+  object she means, only not the information: her graph is told only after a yes or an
+  inform. A "no" to an inform about X rejects X, as a "no" to an offer does.
+- A user ``deny(hasColor=red)`` rules the values out (the parser's notation): its items are
+  read as ``hasColor!=red``.
+- When a noisy turn would multiply partitions beyond twice the cap, splitting already merges
+  the least believed pairs between items; their undecided items are then treated as
+  consistent (M = 1), which only touches partitions of negligible belief.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections import defaultdict
+from collections.abc import Sequence
+
+from his import history as hist
+from his.acts import DialogueAct, NBest
+from his.config import DialogueConfig
+from his.history import History
+from his.matching import Matcher
+from his.partitions import Partition, root
+from his.taskmodel import DESTINATION, OBJECT, TASK, TaskModel
+
+Key = tuple[Partition, int, History]
+"""A hypothesis: its partition, its last user act (an index into the acts seen so far: acts
+hash slowly, and the same few readings recur in every hypothesis of a turn), its history."""
+
+
+class GoalPrior:
+    """The prior mass of partitions, for sharing belief when one is split.
+
+    Task and destination values are uniform (the ontology gives no reason to prefer a
+    command); object descriptions mix the share of matching objects with the uniform volume
+    (see the module docstring). The matching objects are the robot's; when belief-aware, also
+    those the description fits in the user's effective view, since she describes her object
+    from her own beliefs (without a divergence the two sets are the same).
+    """
+
+    def __init__(
+        self, model: TaskModel, matcher: Matcher, smoothing: float, belief_aware: bool = False
+    ) -> None:
+        self.model = model
+        self.matcher = matcher
+        self.smoothing = smoothing
+        self.belief_aware = belief_aware
+        self._object_slots = tuple(s for s in model.slots.values()
+                                   if s.kind in ("type", "attribute", "relation", "object"))
+
+    def _volume(self, partition: Partition, slot_name: str) -> float:
+        slot = self.model.slots[slot_name]
+        n = slot.size
+        pos, neg = partition.positive(slot_name), partition.excluded(slot_name)
+        if slot.functional:
+            if pos:
+                return 1.0 / n
+            return max(0, n - len(neg)) / n
+        return (1.0 / n) ** len(pos) * (1.0 - 1.0 / n) ** len(neg)
+
+    def _object_mass(self, partition: Partition) -> float:
+        total = max(1, len(self.matcher.universe))
+        matching = self.matcher.candidates(partition)
+        if self.belief_aware:  # she describes from her beliefs: what fits in either view
+            matching = matching | self.matcher.user_candidates(partition)
+        share = len(matching) / total
+        volume = 1.0
+        for slot in self._object_slots:
+            volume *= self._volume(partition, slot.name)
+        return (1.0 - self.smoothing) * share + self.smoothing * volume
+
+    def split_ratio(self, yes: Partition, no: Partition, slot: str) -> float:
+        """The share of the parent's belief that goes to ``yes``."""
+        kind = self.model.slots[slot].kind
+        if kind in ("task", "destination"):
+            w_yes, w_no = self._volume(yes, slot), self._volume(no, slot)
+        else:
+            w_yes, w_no = self._object_mass(yes), self._object_mass(no)
+        total = w_yes + w_no
+        ratio = 0.5 if total <= 0 else w_yes / total
+        return min(max(ratio, 1e-6), 1.0 - 1e-6)
+
+
+class ObservationModel:
+    """M(u, p, a_m): how consistent a reading of the user's turn is with a partition."""
+
+    def __init__(self, model: TaskModel, matcher: Matcher, epsilon: float) -> None:
+        self.model = model
+        self.matcher = matcher
+        self.epsilon = epsilon
+
+    def items(self, act: DialogueAct) -> list[tuple[str, str, bool]]:
+        """The valued items of a user act the task model knows, as (slot, value, negated)."""
+        found = []
+        for item in act.items:
+            if item.value is None or not self.model.accepts(item.slot, item.value):
+                continue
+            negated = item.negated or act.type == "deny"
+            found.append((item.slot, item.value, negated))
+        return found
+
+    def accepts(self, act: DialogueAct, system_act: DialogueAct | None) -> str | None:
+        """The object X the user accepts without a plain "yes", or None.
+
+        After an inform or deny about X: she affirms, or goes on with an inform that does not
+        contradict X's type and static attributes (she may still repeat where she thought it
+        was). After a deny (X is not where she believes), even a "no" that does not contradict
+        them: she insists on her belief, but X is still the object she means. After an offer
+        of X: she goes on with an inform that only gives the command ("bring it to me");
+        re-describing the object is not an acceptance.
+        """
+        if system_act is None:
+            return None
+        allowed = ("affirm", "inform", "negate") if system_act.type == "deny" else (
+            "affirm", "inform")
+        if act.type not in allowed:
+            return None
+        target = system_act.value(OBJECT)
+        if target is None or not self.model.accepts(OBJECT, target):
+            return None
+        items = self.items(act)
+        if system_act.type == "offer":
+            if act.type != "inform" or not items:
+                return None
+            for slot, value, negated in items:
+                if self.model.slots[slot].kind not in ("task", "destination") or negated:
+                    return None
+                if value != (system_act.value(slot) or value):
+                    return None
+            return target
+        if system_act.type not in hist.INFORMING:
+            return None
+        cls, attributes = self.matcher.static(target)
+        for slot, value, negated in items:
+            kind = self.model.slots[slot].kind
+            if kind == "object":
+                holds = value == target
+            elif kind == "type":
+                holds = self.model.is_subclass(cls, value)
+            elif kind == "attribute":
+                holds = value in attributes.get(slot, ())
+            else:
+                continue
+            if holds == negated:
+                return None
+        return target
+
+    def likelihood(
+        self,
+        act: DialogueAct,
+        partition: Partition,
+        system_act: DialogueAct | None,
+        accepted: str | None,
+    ) -> float:
+        """M(u, p, a_m), a product of 1s and εs."""
+        eps = self.epsilon
+        m = 1.0
+        for slot, value, negated in self.items(act):
+            relation = partition.relation(slot, value)
+            if relation == "open":
+                continue
+            if (relation == "yes") == negated:
+                m *= eps
+            elif slot == DESTINATION and not negated and value != self.matcher.user:
+                # a destination other than her means a move: a bring has none
+                task = partition.value(TASK)
+                if task is not None and not self.model.needs_destination(task):
+                    m *= eps
+        if system_act is not None:
+            proposals = [
+                (s, v) for s, v in hist.proposed_items(system_act, OBJECT)
+                if self.model.accepts(s, v)
+            ]
+            kind = act.type
+            if system_act.type in ("confirm", "confreq", "offer"):
+                held = [partition.relation(s, v) == "yes" for s, v in proposals]
+                if kind == "affirm":
+                    m *= eps ** sum(1 for h in held if not h)
+                elif kind in ("negate", "reqalts") and held and all(held):
+                    m *= eps
+            elif system_act.type == "select" and kind in ("negate", "reqalts"):
+                if any(partition.relation(s, v) == "yes" for s, v in hist.alternatives(system_act)):
+                    m *= eps
+            elif system_act.type == "inform" and kind in ("negate", "reqalts"):
+                # "the brown book is on the kitchen table" - "no": not that one
+                if proposals and all(partition.relation(s, v) == "yes" for s, v in proposals):
+                    m *= eps
+        if accepted is not None and partition.relation(OBJECT, accepted) != "yes":
+            m *= eps
+        return m
+
+
+class BeliefState:
+    """The distribution over hypotheses, with its update and its bounds.
+
+    Args:
+        model: the task model.
+        matcher: the cached KB matcher (priors).
+        config: caps, ε and smoothing.
+    """
+
+    def __init__(self, model: TaskModel, matcher: Matcher, config: DialogueConfig) -> None:
+        self.model = model
+        self.config = config
+        self.prior = GoalPrior(model, matcher, config.prior_smoothing, config.belief_aware)
+        self.observation = ObservationModel(model, matcher, config.epsilon)
+        self._functional = frozenset(s.name for s in model.slots.values() if s.functional)
+        self._slot_names = frozenset(model.slots)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to one hypothesis: any goal, no user act yet, an empty history."""
+        self._acts: list[DialogueAct | None] = [None]
+        self._act_ids: dict[DialogueAct, int] = {}
+        self._hyps: dict[Key, float] = {(root(self._functional), 0, History()): 1.0}
+        self._ranking: list[tuple[Partition, float]] | None = None
+
+    def _act_id(self, act: DialogueAct) -> int:
+        found = self._act_ids.get(act)
+        if found is None:
+            found = self._act_ids[act] = len(self._acts)
+            self._acts.append(act)
+        return found
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def n_hypotheses(self) -> int:
+        """How many hypotheses the belief holds now."""
+        return len(self._hyps)
+
+    @property
+    def n_partitions(self) -> int:
+        """How many partitions the belief holds now."""
+        return len({p for p, _, _ in self._hyps})
+
+    def hypotheses(self) -> list[tuple[Partition, DialogueAct | None, History, float]]:
+        """Every hypothesis with its belief, best first (deterministic order)."""
+        ranked = sorted(self._hyps.items(), key=lambda kv: (-kv[1], kv[0][0].key, kv[0][1]))
+        return [(p, self._acts[u], d, b) for (p, u, d), b in ranked]
+
+    def partitions(self) -> list[tuple[Partition, float]]:
+        """Partitions with their belief (summed over their hypotheses), best first."""
+        if self._ranking is None:
+            mass: dict[Partition, float] = defaultdict(float)
+            for (p, _, _), b in self._hyps.items():
+                mass[p] += b
+            self._ranking = sorted(mass.items(), key=lambda kv: (-kv[1], kv[0].key))
+        return self._ranking
+
+    def best_hypothesis(self, partition: Partition) -> tuple[DialogueAct | None, History, float]:
+        """The most believed (last user act, history) of a partition."""
+        best: tuple[int, History, float] | None = None
+        for (p, u, d), b in self._hyps.items():
+            if p == partition and (best is None or b > best[2] or (b == best[2] and u < best[0])):
+                best = (u, d, b)
+        if best is None:
+            raise KeyError(partition)
+        return self._acts[best[0]], best[1], best[2]
+
+    def marginal(self, slot: str, value: str) -> float:
+        """The belief that the goal has ``slot=value``."""
+        return sum(b for p, b in self.partitions() if p.relation(slot, value) == "yes")
+
+    # ------------------------------------------------------------------ update
+    def update(self, nbest: NBest, system_act: DialogueAct | None) -> None:
+        """One turn: split on the mentioned values, weigh by the observation, prune."""
+        readings = list(nbest)[: self.config.max_nbest]
+        total = sum(h.confidence for h in readings) or 1.0
+        weighted = [(h.act, h.confidence / total) for h in readings]
+        for slot, value in self._split_items(system_act, weighted):
+            self._split_all(slot, value)
+            if self.n_partitions > 2 * self.config.max_partitions:
+                self._merge_down(self.config.max_partitions)
+        grouped: dict[tuple[Partition, History], float] = defaultdict(float)
+        for (p, _, d), b in self._hyps.items():
+            grouped[(p, d)] += b
+        accepted = {act: self.observation.accepts(act, system_act) for act, _ in weighted}
+        ids = {act: self._act_id(act) for act, _ in weighted}
+        new: dict[Key, float] = defaultdict(float)
+        for (p, d), b in grouped.items():
+            for act, confidence in weighted:
+                m = self.observation.likelihood(act, p, system_act, accepted[act])
+                d2 = hist.update(  # a "no" to a deny moves the belief but grounds nothing
+                    d, p, act, system_act,
+                    accepted=accepted[act] is not None and act.type != "negate",
+                    object_slot=OBJECT, known_slot=self._slot_names,
+                )
+                new[(p, ids[act], d2)] += b * confidence * m
+        norm = sum(new.values())
+        if norm <= 0:  # cannot happen with epsilon > 0; keep the old belief rather than divide
+            return
+        self._hyps = {k: v / norm for k, v in new.items()}
+        self._ranking = None
+        self._prune()
+
+    def _split_items(
+        self, system_act: DialogueAct | None, readings: Sequence[tuple[DialogueAct, float]]
+    ) -> list[tuple[str, str]]:
+        """The values to split on: the system's proposals first, then the user's, by weight."""
+        weight: dict[tuple[str, str], float] = {}
+        for slot, value in hist.proposed_items(system_act, OBJECT):
+            if self.model.accepts(slot, value):
+                weight[(slot, value)] = 2.0
+        for act, confidence in readings:
+            for slot, value, _ in self.observation.items(act):
+                weight[(slot, value)] = weight.get((slot, value), 0.0) + confidence
+        return sorted(weight, key=lambda k: (-weight[k], k))
+
+    def _split_all(self, slot: str, value: str) -> None:
+        hyps: dict[Key, float] = {}
+        ratios: dict[Partition, tuple[Partition, Partition, float] | None] = {}
+        for (p, u, d), b in self._hyps.items():
+            if p not in ratios:
+                children = p.split(slot, value)
+                ratios[p] = None if children is None else (
+                    *children, self.prior.split_ratio(*children, slot)
+                )
+            entry = ratios[p]
+            if entry is None:
+                hyps[(p, u, d)] = hyps.get((p, u, d), 0.0) + b
+                continue
+            yes, no, r = entry
+            hyps[(yes, u, d)] = hyps.get((yes, u, d), 0.0) + b * r
+            hyps[(no, u, d)] = hyps.get((no, u, d), 0.0) + b * (1.0 - r)
+        self._hyps = hyps
+        self._ranking = None
+
+    # ------------------------------------------------------------------ bounds
+    def _prune(self) -> None:
+        self._merge_down(self.config.max_partitions)
+        ranked = sorted(self._hyps.items(), key=lambda kv: (-kv[1], kv[0][0].key, kv[0][1]))
+        best: dict[Partition, Key] = {}
+        for key, _ in ranked:
+            best.setdefault(key[0], key)
+        kept: dict[Key, float] = {key: 0.0 for key in best.values()}
+        budget = self.config.max_hypotheses - len(kept)
+        for key, b in ranked:
+            if key in kept:  # the best hypothesis of its partition: always kept
+                kept[key] += b
+            elif budget > 0 and b >= self.config.min_belief:
+                kept[key] = b
+                budget -= 1
+            else:  # folded into its partition's best hypothesis: no mass lost
+                kept[best[key[0]]] += b
+        self._hyps = kept
+        self._ranking = None
+
+    def _merge_down(self, cap: int) -> None:
+        """Merges sibling pairs, least believed first, until at most ``cap`` partitions.
+
+        The merges are planned on the partition masses with a heap (a merged pair may make
+        its parent mergeable with the parent's sibling), then applied to the hypotheses in
+        one pass, so the cost is O(P log P) however many merges a turn needs.
+        """
+        mass: dict[Partition, float] = defaultdict(float)
+        for (p, _, _), b in self._hyps.items():
+            mass[p] += b
+        if len(mass) <= cap:
+            return
+        heap: list[tuple[float, str, int, Partition, Partition]] = []
+        counter = itertools.count()
+
+        def push(p: Partition) -> None:
+            sibling = p.sibling()
+            if sibling is None or sibling not in mass:
+                return
+            yes, no = (p, sibling) if p.lineage[-1].positive else (sibling, p)
+            heapq.heappush(heap, (mass[yes] + mass[no], yes.key, next(counter), yes, no))
+
+        for p in list(mass):
+            if p.lineage and p.lineage[-1].positive:
+                push(p)
+        replaced: dict[Partition, Partition] = {}
+        while len(mass) > cap and heap:
+            _, _, _, yes, no = heapq.heappop(heap)
+            if yes not in mass or no not in mass:
+                continue
+            parent = yes.parent()
+            if parent is None:  # the root has no sibling: cannot happen
+                break
+            mass[parent] = mass.pop(yes) + mass.pop(no)
+            replaced[yes] = replaced[no] = parent
+            push(parent)
+        if not replaced:
+            return
+
+        def final(p: Partition) -> Partition:
+            while p in replaced:
+                p = replaced[p]
+            return p
+
+        hyps: dict[Key, float] = {}
+        for (p, u, d), b in self._hyps.items():
+            q = final(p)
+            if q is not p:
+                kept = set(q.constrained())
+                for slot, _ in d.states:
+                    if slot not in kept:
+                        d = d.without(slot)
+            key = (q, u, d)
+            hyps[key] = hyps.get(key, 0.0) + b
+        self._hyps = hyps
+        self._ranking = None
+
+    # ------------------------------------------------------------------ inspection
+    def describe(self, limit: int = 5) -> list[str]:
+        """The best partitions as text, for logs and debugging."""
+        return [f"{b:.3f} {p}" for p, b in self.partitions()[:limit]]
+

@@ -1,0 +1,174 @@
+"""The grounding history of a hypothesis (Young et al. 2010, spec/dialogue.md).
+
+Each node of the goal tree (here: each slot of a partition) carries a grounding state driven
+deterministically by the pair (system act, user act):
+
+========================  ==========================================================
+state                     reached when
+========================  ==========================================================
+``initial``               nothing was said about the slot
+``user-informed``         the user gave the value once
+``system-informed``       the system mentioned the value (offer, confirm, inform...)
+``grounded``              both sides said it: the user affirmed the system's value, or
+                          repeated a value she or the system had given
+``denied``                the user rejected the system's value for this slot
+========================  ==========================================================
+
+``user-requested`` is kept as a set of requested slots apart from the value states, because a
+request is about a slot whatever its value ("where is it?"), and is cleared by the system's
+next inform. The history is part of a hypothesis, not of the partition, because whether a
+value is grounded depends on which reading of the user's turn was right.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from his.acts import DialogueAct
+from his.partitions import Partition
+
+INITIAL = "initial"
+USER_INFORMED = "user-informed"
+SYSTEM_INFORMED = "system-informed"
+GROUNDED = "grounded"
+DENIED = "denied"
+STATES = (INITIAL, USER_INFORMED, SYSTEM_INFORMED, GROUNDED, DENIED)
+
+H_STATUS = ("none", "informed", "grounded", "requested")
+"""The h-status of the summary state, from the top hypothesis's history."""
+
+PROPOSING = frozenset({"confirm", "confreq", "offer", "select"})
+"""System acts whose items are proposals the user can affirm or negate."""
+INFORMING = frozenset({"inform", "deny"})
+"""System acts that state facts about one object (``object=X``) the user can accept."""
+
+
+@dataclass(frozen=True)
+class History:
+    """Grounding states per slot (only the non-initial ones) and the user's pending requests."""
+
+    states: tuple[tuple[str, str], ...] = ()
+    requested: frozenset[str] = frozenset()
+
+    def state(self, slot: str) -> str:
+        """The grounding state of a slot."""
+        for name, state in self.states:
+            if name == slot:
+                return state
+        return INITIAL
+
+    def as_dict(self) -> dict[str, str]:
+        """Slot → state (non-initial ones)."""
+        return dict(self.states)
+
+    def without(self, slot: str) -> History:
+        """The history once a merge made the partition forget ``slot``."""
+        return History(tuple(s for s in self.states if s[0] != slot), self.requested)
+
+    def status(self, partition: Partition, object_slot: str) -> str:
+        """The h-status: ``requested`` (the user asked something not yet answered),
+        ``grounded`` (the object's identity is grounded, or every value the partition fixes
+        is), ``informed`` (the user gave values not yet grounded) or ``none``."""
+        if self.requested:
+            return "requested"
+        states = dict(self.states)
+        if partition.value(object_slot) and states.get(object_slot) == GROUNDED:
+            return "grounded"
+        fixed = [s for s in partition.positive_slots() if s != object_slot]
+        if fixed and all(states.get(s) == GROUNDED for s in fixed):
+            return "grounded"
+        if any(states.get(s) in (USER_INFORMED, GROUNDED) for s in partition.positive_slots()):
+            return "informed"
+        return "none"
+
+
+def proposed_items(act: DialogueAct | None, object_slot: str) -> tuple[tuple[str, str], ...]:
+    """The (slot, value) pairs of a system act that are claims about the user's goal.
+
+    Offers, confirmations and selections propose every value they carry; an inform or a deny
+    about one object proposes only its identity (its location items are facts about the world,
+    not about what the user wants).
+    """
+    if act is None:
+        return ()
+    if act.type in PROPOSING:
+        return tuple((i.slot, i.value) for i in act.items if i.value is not None and not i.negated)
+    if act.type in INFORMING:
+        return tuple(
+            (i.slot, i.value) for i in act.items
+            if i.slot == object_slot and i.value is not None and not i.negated
+        )
+    return ()
+
+
+def alternatives(act: DialogueAct) -> tuple[tuple[str, str], ...]:
+    """The alternatives of a ``select``: the items whose slot repeats (the others, such as
+    the type in "which book: the red or the brown one?", are context)."""
+    slots = [i.slot for i in act.items if i.value is not None]
+    return tuple(
+        (i.slot, i.value) for i in act.items
+        if i.value is not None and not i.negated and slots.count(i.slot) > 1
+    )
+
+
+def update(
+    history: History,
+    partition: Partition,
+    user_act: DialogueAct,
+    system_act: DialogueAct | None,
+    *,
+    accepted: bool,
+    object_slot: str,
+    known_slot: frozenset[str],
+) -> History:
+    """The history after one turn, for one partition and one reading of the user's turn.
+
+    Args:
+        history: the hypothesis's history before the turn.
+        partition: its partition (after this turn's splits).
+        user_act: this reading of the user's turn.
+        system_act: the system act the user answered (None on the first turn).
+        accepted: the user accepted an inform/deny about an object (affirmed it, or went on
+            without objecting; see `his.belief.ObservationModel.accepts`).
+        object_slot: the name of the identity slot.
+        known_slot: the slots of the task model (items of other slots are ignored).
+    """
+    states = dict(history.states)
+    requested = set(history.requested)
+    if system_act is not None:
+        for slot, value in proposed_items(system_act, object_slot):
+            if partition.relation(slot, value) == "yes" and states.get(slot, INITIAL) == INITIAL:
+                states[slot] = SYSTEM_INFORMED
+        if system_act.type in INFORMING:
+            requested.clear()
+    kind = user_act.type
+    proposals = proposed_items(system_act, object_slot)
+    if kind == "affirm" and system_act is not None and system_act.type != "select":
+        for slot, value in proposals:
+            if partition.relation(slot, value) == "yes":
+                states[slot] = GROUNDED
+    elif kind in ("negate", "reqalts") and system_act is not None and (
+        system_act.type in ("confirm", "confreq", "offer")
+    ):
+        for slot, value in proposals:
+            if partition.relation(slot, value) == "no":
+                states[slot] = DENIED
+    if accepted:
+        for slot, value in proposals:
+            if slot == object_slot and partition.relation(slot, value) == "yes":
+                states[slot] = GROUNDED
+    for item in user_act.items:
+        if item.slot not in known_slot:
+            continue
+        if item.value is None:
+            if kind == "request":
+                requested.add(item.slot)
+            continue
+        if item.negated or partition.relation(item.slot, item.value) != "yes":
+            continue
+        current = states.get(item.slot, INITIAL)
+        if current in (USER_INFORMED, SYSTEM_INFORMED, GROUNDED):
+            states[item.slot] = GROUNDED
+        else:
+            states[item.slot] = USER_INFORMED
+    return History(tuple(sorted(states.items())), frozenset(requested))

@@ -1,0 +1,253 @@
+"""Matching partitions against the knowledge base, with the caches that keep a turn cheap.
+
+HIS's "database" is the robot's graph: a partition's *p-status* says whether its description
+matches no object, one or several there, and splitting a partition shares its belief by the
+number of objects each half matches (spec/dialogue.md). The d-status matches the same
+description in the user's graph as well (DESIGN.md: SPARQL matching in both views).
+
+Two ways to match:
+
+- ``candidates``: for priors, which are needed for every partition a split creates. A
+  description is a conjunction, so its matching set is the intersection of the sets of its
+  atoms (one ``slot=value`` each), minus the sets of its excluded atoms. Atoms are few (the
+  values mentioned in the dialogue): a relation atom is one cached `kb.match` in the view's
+  graph, a type or attribute atom is read from the KB's registry of static attributes
+  (`kb.class_of`, `kb.attributes_of`: no query), and a new partition costs set operations only.
+- ``match``: the whole description of the top partition in one `kb.match` per view, the
+  query the design names, cached by description.
+
+The identity rule: a partition that fixes ``object=X`` matches X alone, provided X has the
+partition's type and static attributes; its *location* constraints are not checked. Type and
+attributes are static and everyone knows them; a location is a belief, possibly false, that
+the identity has superseded once the system named the object and the user accepted it. This
+is what lets "the book on my bedside table" end as BROWN_BOOK although the robot sees it on
+the kitchen table.
+
+Caches live as long as the knowledge base does not change. Between turns it changes only when
+the dialogue tells the user something (the manager then calls `refresh`) or when the world
+moves under a running dialogue (the caller calls `DialogueManager.refresh`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
+
+from his.partitions import Partition
+from his.taskmodel import OBJECT, TYPE, TaskModel
+from kb import Description
+from ontology.domain import Kind
+
+ROBOT_VIEW = ""
+"""The view key of the robot's graph (a human's view is keyed by her id)."""
+
+
+class Matcher:
+    """Cached matching of partitions in the robot's and one user's view.
+
+    Args:
+        kb: the `kb.KnowledgeBase`.
+        model: the task model (which slots describe the object, of which kind).
+        user: the id of the human the dialogue is with.
+    """
+
+    def __init__(self, kb: object, model: TaskModel, user: str) -> None:
+        self.kb = kb
+        self.model = model
+        self.user = user
+        self._relations = frozenset(s.name for s in model.of_kind("relation"))
+        self._attributes = frozenset(s.name for s in model.of_kind("attribute"))
+        self._any = model.root_type
+        self.queries = 0
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Forget everything read from the dynamic graphs (the KB changed)."""
+        self._universe = frozenset(self.kb.individuals(Kind.MOVABLE))  # type: ignore[attr-defined]
+        self._relation_atoms: dict[tuple[str, str, str], frozenset[str]] = {}
+        self._candidates: dict[tuple[str, Partition], frozenset[str]] = {}
+        self._full: dict[tuple[str, Description], frozenset[str]] = {}
+        self._facts: dict[str, dict[str, tuple[tuple[str, str], ...]]] = {}
+        self._known: frozenset[str] | None = None
+        self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
+        self._static_atoms: dict[tuple[str, str], frozenset[str]] = {}
+
+    # ------------------------------------------------------------------ objects
+    @property
+    def universe(self) -> frozenset[str]:
+        """Every movable object of the knowledge base."""
+        return self._universe
+
+    def static(self, name: str) -> tuple[str, Mapping[str, tuple[str, ...]]]:
+        """An object's class and static attributes (every value of each, sorted)."""
+        found = self._static.get(name)
+        if found is None:
+            cls = self.kb.class_of(name)  # type: ignore[attr-defined]
+            raw = self.kb.attributes_of(name)  # type: ignore[attr-defined]
+            attributes = {
+                k: (v,) if isinstance(v, str) else tuple(sorted(v)) for k, v in raw.items()
+            }
+            found = (cls, MappingProxyType(attributes))
+            self._static[name] = found
+        return found
+
+    def facts(self, name: str, view: str = ROBOT_VIEW) -> tuple[tuple[str, str], ...]:
+        """The spatial facts ``(relation, landmark)`` about an object in one view.
+
+        The whole graph of a view is read at once (one `kb.facts` query) the first time a
+        turn needs it: telling candidates apart needs the facts of many objects.
+        """
+        graph = self._facts.get(view)
+        if graph is None:
+            agent = None if view == ROBOT_VIEW else view
+            rows = self.kb.facts(agent if agent is not None else self.kb.robot)  # type: ignore[attr-defined]
+            self.queries += 1
+            collected: dict[str, list[tuple[str, str]]] = {}
+            for facts in rows.values():
+                for subject, relation, obj in facts:
+                    if relation in self._relations:
+                        collected.setdefault(subject, []).append((relation, obj))
+            graph = {k: tuple(sorted(v)) for k, v in collected.items()}
+            self._facts[view] = graph
+        return graph.get(name, ())
+
+    def known(self) -> frozenset[str]:
+        """The things the user holds a belief about (spatial fact or withdrawn marker)."""
+        if self._known is None:
+            self._known = frozenset(self.kb.known_subjects(self.user))  # type: ignore[attr-defined]
+            self.queries += 1
+        return self._known
+
+    # ------------------------------------------------------------------ atoms and candidates
+    def _atom(self, slot: str, value: str, view: str) -> frozenset[str]:
+        if slot in self._relations:
+            key = (view, slot, value)
+            found = self._relation_atoms.get(key)
+            if found is None:
+                agent = None if view == ROBOT_VIEW else view
+                found = self._query(Description(type=self._any, relations=((slot, value),)), agent)
+                self._relation_atoms[key] = found
+            return found
+        key2 = (slot, value)
+        found = self._static_atoms.get(key2)
+        if found is None:  # static knowledge: read from the KB's registry, no query needed
+            if slot == TYPE:
+                found = frozenset(
+                    x for x in self._universe if self.model.is_subclass(self.static(x)[0], value)
+                )
+            else:
+                found = frozenset(
+                    x for x in self._universe if value in self.static(x)[1].get(slot, ())
+                )
+            self._static_atoms[key2] = found
+        return found
+
+    def _query(self, description: Description, agent: str | None) -> frozenset[str]:
+        self.queries += 1
+        return frozenset(self.kb.match(description, agent=agent)) & self._universe  # type: ignore[attr-defined]
+
+    def _static_filter(self, partition: Partition, things: frozenset[str]) -> frozenset[str]:
+        result = things
+        for slot in (TYPE, *sorted(self._attributes)):
+            for value in partition.positive(slot):
+                result = result & self._atom(slot, value, ROBOT_VIEW)
+            for value in partition.excluded(slot):
+                result = result - self._atom(slot, value, ROBOT_VIEW)
+        return result
+
+    def candidates(self, partition: Partition, view: str = ROBOT_VIEW) -> frozenset[str]:
+        """The objects the partition's goals are about, in one view (atom algebra)."""
+        key = (view, partition)
+        found = self._candidates.get(key)
+        if found is not None:
+            return found
+        identity = partition.positive(OBJECT)
+        if identity:
+            result = self._static_filter(partition, frozenset(identity) & self._universe)
+        else:
+            result = self._static_filter(partition, self._universe)
+            for slot in sorted(self._relations):
+                for value in partition.positive(slot):
+                    result = result & self._atom(slot, value, view)
+                for value in partition.excluded(slot):
+                    result = result - self._atom(slot, value, view)
+        result = result - partition.excluded(OBJECT)
+        self._candidates[key] = result
+        return result
+
+    # ------------------------------------------------------------------ whole descriptions
+    def description(self, partition: Partition) -> Description:
+        """The partition's object description as a `kb.Description` (type exclusions and the
+        identity are applied by `match` on top of it)."""
+        types = partition.positive(TYPE)
+        attributes = {a: partition.value(a) for a in sorted(self._attributes) if partition.value(a)}
+        relations = tuple(
+            (r, v) for r in sorted(self._relations) for v in sorted(partition.positive(r))
+        )
+        exclude_attributes = {
+            a: partition.excluded(a) for a in sorted(self._attributes) if partition.excluded(a)
+        }
+        exclude_relations = tuple(
+            (r, v) for r in sorted(self._relations) for v in sorted(partition.excluded(r))
+        )
+        return Description(
+            type=min(types) if types else self._any,
+            attributes=attributes,
+            relations=relations,
+            exclude_attributes=exclude_attributes,
+            exclude_relations=exclude_relations,
+        )
+
+    def match(self, partition: Partition, view: str = ROBOT_VIEW) -> frozenset[str]:
+        """The objects matching the partition in one view, by one `kb.match` of its whole
+        description (the identity rule and type exclusions applied on top)."""
+        if partition.positive(OBJECT):
+            return self.candidates(partition, view)
+        description = self.description(partition)
+        key = (view, description)
+        found = self._full.get(key)
+        if found is None:
+            found = self._query(description, None if view == ROBOT_VIEW else view)
+            self._full[key] = found
+        for value in partition.excluded(TYPE):
+            found = found - self._atom(TYPE, value, ROBOT_VIEW)
+        for attribute in self._attributes:  # several positive values of a non-functional one
+            for value in sorted(partition.positive(attribute))[1:]:
+                found = found & self._atom(attribute, value, ROBOT_VIEW)
+        for value in sorted(partition.positive(TYPE))[1:]:
+            found = found & self._atom(TYPE, value, ROBOT_VIEW)
+        return found - partition.excluded(OBJECT)
+
+    def _effective(
+        self, partition: Partition, hers: frozenset[str], robot: frozenset[str]
+    ) -> frozenset[str]:
+        known = self.known()
+        mine = hers & known  # the objects she knows that fit, in her beliefs
+        unknown = robot - known  # those she knows nothing about that fit, in the robot's
+        if any(partition.positive(r) for r in self._relations):
+            # she said where it is: she means an object she believes there, if there is
+            # one; she cannot describe by its location an object she has never seen
+            return mine or unknown
+        return mine | unknown
+
+    def user_candidates(self, partition: Partition) -> frozenset[str]:
+        """`candidates` in the user's effective view (see `user_view`), by atom algebra."""
+        robot = self.candidates(partition)
+        if partition.positive(OBJECT):
+            return robot
+        return self._effective(partition, self.candidates(partition, self.user), robot)
+
+    def user_view(self, partition: Partition) -> frozenset[str]:
+        """What the partition picks in the user's *effective* view.
+
+        Her own beliefs for the things she holds beliefs about; for the others (an object she
+        never perceived is not a divergence, spec/interfaces.md) the robot's facts, since she
+        would accept them. When the description gives a location, an object she does not know
+        is only a candidate if none she knows fits: "the book on my bedside table" is the one
+        she saw there, not one put there since that she has never seen. Without a divergence
+        this is a subset of the robot's matches (`his.summary` then uses the robot's).
+        """
+        robot = self.match(partition)
+        if partition.positive(OBJECT):
+            return robot
+        return self._effective(partition, self.match(partition, self.user), robot)

@@ -1,0 +1,44 @@
+"""The knowledge base: one RDF dataset with a static graph, the robot's graph and one graph
+per human, updated by perception, telling and withdrawal with provenance, queried in SPARQL
+(description matching in any agent's view, belief divergence across graphs).
+
+Design decisions (see each module for the why):
+
+- Graphs: ``urn:bahis:graph:static`` (ontology, every individual's types, attributes and
+  words; agents typed ``oro:Human``/``oro:Robot``), ``urn:bahis:graph:robot``,
+  ``urn:bahis:graph:agent:ID``, and ``urn:bahis:graph:provenance`` (``bahis:BeliefRecord``
+  nodes). Every query names its graphs; the default graph stays empty.
+- No entailment at query time, materialisation at write time: each individual is typed with
+  its class and all its ancestors (matching "a book" also finds novels), and each dynamic fact
+  is also written with its super-properties (``isOn``/``isIn`` -> ``oro:isAt``), so raw SPARQL
+  users get RDFS answers. `facts` and `divergences` report only the domain's relations.
+- Writes are diffs against a mirror of the dynamic graphs: only changed triples are written
+  (one transaction), unchanged beliefs record no provenance and notify nobody.
+- Divergences are kept per (human, subject) and refreshed by one SPARQL query over what
+  changed; ``divergences(fresh=True)`` runs the whole cross-graph query.
+- Default store: Oxigraph (``KBConfig(store="oxigraph")``), 100-300x faster than rdflib's
+  memory store on the full divergence query (benchmarks/bench_kb.py).
+
+>>> from kb import KnowledgeBase, KBConfig, Description
+"""
+
+from kb.config import KBConfig
+from kb.divergence import Divergence
+from kb.errors import KnowledgeBaseError, UnknownNameError
+from kb.knowledge_base import KnowledgeBase
+from kb.matching import Description
+from kb.records import BeliefChange, BeliefRecord, Fact
+from kb.stores import STORES
+
+__all__ = [
+    "STORES",
+    "BeliefChange",
+    "BeliefRecord",
+    "Description",
+    "Divergence",
+    "Fact",
+    "KBConfig",
+    "KnowledgeBase",
+    "KnowledgeBaseError",
+    "UnknownNameError",
+]

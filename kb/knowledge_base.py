@@ -1,0 +1,672 @@
+"""`KnowledgeBase`: the robot's world model and each human's beliefs, on one RDF dataset.
+
+The facade owns a store (`kb.stores`), a registry of names (`kb.names`) and a mirror of the
+dynamic graphs (`kb.updates`); the SPARQL lives in `kb.queries`, `kb.matching`,
+`kb.divergence` and `kb.provenance`. Every public method takes and returns local names
+(``"BROWN_BOOK"``, ``"isOn"``), resolves them against what the KB knows before anything
+reaches a query, and runs under one re-entrant lock: one writer (perception) and any number of
+readers (dialogue) can share a knowledge base across threads.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from types import TracebackType
+
+from rdflib import Dataset, URIRef
+
+from kb.catalog import Catalog
+from kb.config import KBConfig
+from kb.divergence import (
+    BOUND_SCOPE,
+    Divergence,
+    DivergenceView,
+    Scope,
+    divergence_query,
+    graphs_scope,
+    pairs_scope,
+)
+from kb.errors import KnowledgeBaseError, UnknownNameError
+from kb.export import check_format, read_into, write_atomically
+from kb.graphs import (
+    record_seq,
+    super_properties,
+)
+from kb.matching import Description, resolve_description
+from kb.names import HUMAN, ROBOT, Individual, Names, local_name
+from kb.provenance import how_name, last_record_query, record_quads, records_query
+from kb.queries import (
+    USER_PREFIXES,
+    dynamic_graphs,
+    graph_facts,
+    known_subjects,
+    subject_facts,
+    user_prefixes,
+)
+from kb.records import BeliefChange, BeliefRecord, Fact
+from kb.stores import Backend, ClosedBackend, Quad, open_store
+from kb.updates import (
+    WITHDRAWN,
+    BeliefState,
+    FactsInput,
+    check_cause,
+    check_step,
+    resolve_facts,
+    withdrawn,
+)
+from ontology.domain import Domain, Kind, Words
+from ontology.vocabulary import (
+    AGENT_GRAPH_PREFIX,
+    GRAPH_ROBOT,
+    agent_graph,
+)
+
+_MATCH_CACHE_SIZE = 1024
+
+
+class KnowledgeBase:
+    """Static knowledge, the robot's facts and every human's beliefs, with provenance.
+
+    Args:
+        domain: the validated domain (`ontology.load_domain`): classes, attributes, relations
+            and words come from it, never from code.
+        config: which store; the default is Oxigraph in memory.
+
+    Example (the bundled flat domain declares the books and tables):
+
+    >>> from ontology import load_domain
+    >>> kb = KnowledgeBase(load_domain("flat"), KBConfig(store="oxigraph"))
+    >>> kb.add_robot("ROBOT"); kb.add_human("ALICE")
+    >>> kb.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=1)
+    ['BROWN_BOOK']
+    >>> kb.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=3, cause="swap")
+    ['BROWN_BOOK']
+    >>> [d.as_dict() for d in kb.divergences("ALICE")]  # doctest: +NORMALIZE_WHITESPACE
+    [{'agent': 'ALICE', 'subject': 'BROWN_BOOK', 'property': 'isOn',
+      'robot_value': 'KITCHEN_TABLE', 'agent_value': 'BEDSIDE_TABLE'}]
+    >>> kb.match(Description(type="book", relations=(("isOn", "BEDSIDE_TABLE"),)), "ALICE")
+    ['BROWN_BOOK']
+    >>> [(r.how, r.step) for r in kb.provenance("ALICE", "BROWN_BOOK")]
+    [('perceived', 1)]
+    """
+
+    def __init__(self, domain: Domain, config: KBConfig | None = None) -> None:
+        self._open(domain, config or KBConfig(), source=None)
+
+    # ------------------------------------------------------------------ opening, closing
+    def _open(self, domain: Domain, config: KBConfig, source: tuple[Path, str] | None) -> None:
+        self._domain = domain
+        self._config = config
+        self._lock = threading.RLock()
+        self._backend: Backend = open_store(config)
+        self._catalog = Catalog(domain)
+        self._state = BeliefState()
+        self._subscribers: list[Callable[[BeliefChange], None]] = []
+        self._seq = 0
+        self._match_cache: dict[tuple[Description, URIRef], str] = {}
+        self._divergence_cache: dict[tuple[URIRef, ...], str] = {}
+        self._divergence_view = DivergenceView(self._to_divergence)
+        relations = list(domain.relations.values())
+        self._relation_by_iri = {str(r.iri): r for r in relations}
+        self._supers = {r.iri: super_properties(domain.graph, r) for r in relations}
+        self._spatial = frozenset(r.iri for r in relations if r.spatial)
+        self._implied = frozenset(p for r in self._spatial for p in self._supers[r]) - self._spatial
+        self._prefixes = user_prefixes(domain.namespace)
+        try:
+            if source is not None:
+                if not self._backend.is_empty():
+                    raise KnowledgeBaseError(
+                        f"{config.path}: cannot import {source[0]} into a store that holds data"
+                    )
+                read_into(self._backend, *source)
+            elif self._backend.is_empty():
+                self._populate()
+            self._sync()
+        except BaseException:
+            self._backend.close()  # release an on-disk store's lock at once, then re-raise
+            raise
+
+    def _populate(self) -> None:
+        """Writes the ontology and the individuals it declares into the static graph."""
+        self._backend.apply((), self._catalog.ontology_quads())
+
+    def _sync(self) -> None:
+        """Rebuilds the registry and the write-side mirror from the store's contents."""
+        self._catalog.sync(self._backend.select)
+        self._state.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
+        records = self._backend.select(last_record_query())
+        self._seq = max((record_seq(r or "") for (r,) in records), default=0)
+        self._match_cache.clear()
+        self._divergence_cache.clear()
+        self._divergence_view.reset()
+
+    @property
+    def _names(self) -> Names:
+        return self._catalog.names
+
+    @classmethod
+    def import_(
+        cls,
+        path: str | Path,
+        domain: Domain,
+        config: KBConfig | None = None,
+        format: str | None = None,  # noqa: A002 - the name of the interface
+    ) -> KnowledgeBase:
+        """A knowledge base holding a dataset exported by `export` (TriG or N-Quads).
+
+        Args:
+            path: the file; its suffix (.trig, .nq) gives the format unless ``format`` does.
+            domain: the domain the dataset was made with.
+            config: the store to load it into (must be empty).
+
+        Raises:
+            KnowledgeBaseError: the file is missing or corrupt (one line naming the file).
+        """
+        path = Path(path)
+        kb = cls.__new__(cls)
+        kb._open(domain, config or KBConfig(), source=(path, check_format(format, path)))
+        return kb
+
+    def export(self, path: str | Path, format: str | None = None) -> None:  # noqa: A002
+        """Writes the whole dataset (every graph, provenance included) atomically.
+
+        Args:
+            path: the target file.
+            format: ``"trig"`` or ``"nquads"``; None: from the suffix (.nq -> N-Quads),
+                TriG otherwise.
+        """
+        path = Path(path)
+        fmt = check_format(format, path, default="trig")
+        prefixes = {
+            k: v
+            for k, v in self._prefixes.items()
+            if k in USER_PREFIXES and k not in ("graph", "agent")
+        }
+        prefixes["ex"] = self._domain.namespace
+        with self._lock:
+            write_atomically(self._backend, path, fmt, prefixes)
+
+    def close(self) -> None:
+        """Releases the store (an on-disk Oxigraph directory can then be reopened); any
+        later use raises KnowledgeBaseError. Closing twice is harmless."""
+        with self._lock:
+            if not isinstance(self._backend, ClosedBackend):
+                self._backend.close()
+                self._backend = ClosedBackend(self._backend.name)
+
+    def __enter__(self) -> KnowledgeBase:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return (
+            f"KnowledgeBase(store={self._backend.name!r}, individuals="
+            f"{len(self._names.of_kind(None))}, humans={list(self.humans)})"
+        )
+
+    # ------------------------------------------------------------------ static knowledge
+    @property
+    def domain(self) -> Domain:
+        """The domain this knowledge base was built on."""
+        return self._domain
+
+    @property
+    def config(self) -> KBConfig:
+        """The configuration it was opened with."""
+        return self._config
+
+    @property
+    def store(self) -> str:
+        """The name of the store in use (``"memory"`` or ``"oxigraph"``)."""
+        return self._backend.name
+
+    @property
+    def dataset(self) -> Dataset:
+        """The underlying rdflib Dataset, for reading with rdflib's tools.
+
+        Do not write into it: the knowledge base mirrors its dynamic graphs and would not see
+        the change. Use the update methods.
+        """
+        return self._backend.dataset
+
+    def add_individual(
+        self,
+        name: str,
+        cls: str,
+        attributes: Mapping[str, str | Iterable[str]] | None = None,
+        labels: str | Iterable[str] = (),
+    ) -> None:
+        """Declares a thing (object, furniture, room) in the static graph.
+
+        Declaring again an individual the KB already knows (e.g. one the ontology declares)
+        is allowed when it agrees: the same class or a more general one (a more specific one
+        refines it), the same values of functional attributes; new labels are added.
+
+        Args:
+            name: its id (the scenario's ``id``), a safe local name.
+            cls: its class, by local name or word (``"Book"``, ``"book"``).
+            attributes: static attribute -> value(s), by local name or word
+                (``{"hasColor": "brown"}`` or ``{"colour": "brown"}``).
+            labels: its own words (scenario ``label:``): the first becomes its
+                ``rdfs:label``, the others ``skos:altLabel``.
+
+        Raises:
+            UnknownNameError: unknown class, attribute or value.
+            KnowledgeBaseError: invalid id, or a declaration that contradicts an earlier one.
+        """
+        with self._lock:
+            entry, quads = self._catalog.declare_individual(name, cls, attributes, labels)
+            self._backend.apply((), quads)
+            self._names.add(entry)
+            self._match_cache.clear()
+
+    def add_human(self, name: str, labels: str | Iterable[str] = ()) -> None:
+        """Declares a human: typed ``oro:Human`` in the static graph, with her own graph.
+
+        Agents are never created implicitly: an update or query naming an agent that was not
+        added raises `UnknownNameError`.
+        """
+        self._add_agent(name, HUMAN, labels)
+
+    def add_robot(self, name: str, labels: str | Iterable[str] = ()) -> None:
+        """Declares the robot (one per knowledge base), typed ``oro:Robot``."""
+        self._add_agent(name, ROBOT, labels)
+
+    def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
+        with self._lock:
+            entry, quads = self._catalog.declare_agent(name, kind, labels)
+            self._backend.apply((), quads)
+            self._names.add(entry)
+            self._divergence_cache.clear()
+
+    @property
+    def robot(self) -> str:
+        """The robot's id; KnowledgeBaseError when none was added."""
+        with self._lock:
+            robots = self._names.agents(ROBOT)
+        if not robots:
+            raise KnowledgeBaseError("the knowledge base has no robot: call add_robot first")
+        return robots[0].name
+
+    @property
+    def humans(self) -> tuple[str, ...]:
+        """The humans' ids, sorted."""
+        with self._lock:
+            return tuple(e.name for e in self._names.agents(HUMAN))
+
+    def individuals(self, kind: Kind | None = None) -> list[str]:
+        """Sorted names of the things of a core category (None: every thing, no agents)."""
+        with self._lock:
+            return self._names.of_kind(kind)
+
+    def class_of(self, name: str) -> str:
+        """The most specific class of an individual or agent (``"Book"``)."""
+        with self._lock:
+            return self._names.resolve(name).cls.name
+
+    def attributes_of(self, name: str) -> dict[str, str | tuple[str, ...]]:
+        """Static attributes by local names: ``{"hasColor": "brown"}``.
+
+        A functional attribute gives its value; a non-functional one with several values
+        gives the sorted tuple of them.
+        """
+        with self._lock:
+            entry = self._names.resolve(name)
+        return {k: v[0] if len(v) == 1 else v for k, v in sorted(entry.attributes.items())}
+
+    def words_of(self, name: str) -> Words | None:
+        """The individual's own words (scenario ``label:`` or ontology labels), or None when
+        it has none and is named by its class and attributes ("the red book")."""
+        with self._lock:
+            return self._names.resolve(name).words
+
+    # ------------------------------------------------------------------ dynamic updates
+    def update_robot(self, facts: FactsInput, step: int = 0, cause: str = "") -> list[str]:
+        """Replaces the robot's facts about each listed subject, in one transaction.
+
+        Args:
+            facts: ``{subject: [(relation, object), ...]}``; an agent is the subject of its
+                perception facts (``{"ALICE": [("sees", "BROWN_BOOK")]}``); an empty list
+                removes every fact of the subject.
+            step, cause: when and why (not recorded for the robot, kept for symmetry).
+
+        Returns:
+            The subjects whose facts changed.
+        """
+        check_step(step)
+        check_cause(cause)
+        with self._lock:
+            robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
+            desired = resolve_facts(facts, self._names, self._domain, self._supers)
+            changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, 0, "")
+        return changed
+
+    def perceive(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
+        """She saw it: replaces her facts about each listed subject (provenance "perceived")."""
+        return self._update_human(agent, facts, step, cause, "perceived")
+
+    def tell(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
+        """The robot told her: like `perceive`, provenance "told"."""
+        return self._update_human(agent, facts, step, cause, "told")
+
+    def inject(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
+        """A scenario's ``beliefs:``: like `perceive`, provenance "injected"."""
+        return self._update_human(agent, facts, step, cause, "injected")
+
+    def inform(self, agent: str, subject: str, step: int, cause: str = "") -> list[str]:
+        """The robot tells her where ``subject`` is: its own spatial facts, as "told"."""
+        with self._lock:
+            entry = self._names.resolve(subject, "subject")
+            pairs = self._state.pairs(GRAPH_ROBOT, entry.iri)
+            facts = [
+                (self._relation_by_iri[str(p)].name, self._names.name_of(str(o)))
+                for p, o in sorted(pairs)
+                if p in self._spatial
+            ]
+            return self._update_human(agent, {entry.name: facts}, step, cause, "told")
+
+    def withdraw(self, agent: str, subject: str, step: int, cause: str = "") -> bool:
+        """She saw that ``subject`` is not where she believed: her belief becomes unknown.
+
+        Her spatial facts about it are removed and a ``bahis:withdrawnBelief`` marker is kept
+        for each relation she had, so she still holds a belief about it (divergence reports
+        ``agent_value`` None). Returns False, and records nothing, when she had no spatial
+        belief about it to withdraw.
+        """
+        step = check_step(step)
+        check_cause(cause)
+        with self._lock:
+            human = self._names.resolve(agent, "human", agent=HUMAN)
+            entry = self._names.resolve(subject, "subject")
+            graph = agent_graph(human.name)
+            current = self._state.pairs(graph, entry.iri)
+            new = withdrawn(current, self._spatial, self._implied)
+            changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
+        self._notify(notes)
+        return bool(changed)
+
+    def _update_human(
+        self, agent: str, facts: FactsInput, step: int, cause: str, how: str
+    ) -> list[str]:
+        step = check_step(step)
+        check_cause(cause)
+        with self._lock:
+            human = self._names.resolve(agent, "human", agent=HUMAN)
+            desired = resolve_facts(facts, self._names, self._domain, self._supers)
+            changed, notes = self._write(human, agent_graph(human.name), desired, how, step, cause)
+        self._notify(notes)
+        return changed
+
+    def _write(
+        self,
+        agent: Individual,
+        graph: URIRef,
+        desired: Mapping[URIRef, frozenset],
+        how: str | None,
+        step: int,
+        cause: str,
+    ) -> tuple[list[str], list[BeliefChange]]:
+        """Applies one diff and its provenance records as one store transaction."""
+        diff = self._state.diff(graph, desired)
+        if not diff.new:
+            return [], []
+        records: list[Quad] = []
+        notes: list[BeliefChange] = []
+        changed = [self._names.name_of(str(s)) or "" for s in diff.changed]
+        if how is not None:
+            for subject, name in zip(diff.changed, changed, strict=True):
+                self._seq += 1
+                records += record_quads(self._seq, agent.iri, subject, how, step, cause)
+                notes.append(BeliefChange(agent.name, name, how, step, cause))
+        self._backend.apply(diff.removed, diff.added + records)
+        self._state.commit(diff)
+        if graph == GRAPH_ROBOT:
+            self._divergence_view.touch_all(diff.changed)
+        else:
+            self._divergence_view.touch(graph, diff.changed)
+        return changed, notes
+
+    def subscribe(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
+        """Calls ``callback(change)`` after each change of a human's belief about a subject.
+
+        Callbacks run in the writer's thread, after the change is committed and outside the
+        lock (they may query the KB). Returns a function that unsubscribes.
+        """
+        with self._lock:
+            self._subscribers.append(callback)
+
+        def unsubscribe() -> None:
+            with self._lock:
+                if callback in self._subscribers:
+                    self._subscribers.remove(callback)
+
+        return unsubscribe
+
+    def _notify(self, notes: list[BeliefChange]) -> None:
+        if not notes:
+            return
+        with self._lock:
+            subscribers = list(self._subscribers)
+        for note in notes:
+            for callback in subscribers:
+                callback(note)
+
+    # ------------------------------------------------------------------ queries
+    def _view(self, agent: str | None) -> tuple[Individual, URIRef]:
+        """The agent and the graph of its view (None: the robot)."""
+        if agent is None:
+            agent = self.robot
+        entry = self._names.resolve(agent, "agent", agent="any")
+        if entry.agent == ROBOT:
+            return entry, GRAPH_ROBOT
+        if entry.agent == HUMAN:
+            return entry, agent_graph(entry.name)
+        known = [e.name for e in self._names if e.agent]
+        raise UnknownNameError("agent", str(agent), known)
+
+    def _relation_name(self, iri: str) -> str:
+        relation = self._relation_by_iri.get(iri)
+        return relation.name if relation else local_name(iri)
+
+    def facts(self, agent: str | None = None) -> dict[str, list[Fact]]:
+        """Every dynamic fact of one agent's graph, or of every agent (robot first).
+
+        Only the domain's relations are reported (not the implied super-properties the KB
+        also stores, unless the domain lists them). Facts are sorted.
+        """
+        with self._lock:
+            if agent is None:
+                views = []
+                if self._names.agents(ROBOT):
+                    views.append(self._view(None))
+                views += [self._view(h) for h in self.humans]
+            else:
+                views = [self._view(agent)]
+            by_graph = {str(graph): entry.name for entry, graph in views}
+            result: dict[str, list[Fact]] = {entry.name: [] for entry, _ in views}
+            if not views:
+                return result
+            predicates = [r.iri for r in self._domain.relations.values()]
+            rows = self._backend.select(graph_facts([g for _, g in views], predicates))
+            for g, s, p, o in rows:
+                result[by_graph[g]].append(
+                    Fact(self._names.name_of(s), self._relation_name(p), self._names.name_of(o))
+                )
+        return {name: sorted(facts) for name, facts in result.items()}
+
+    def facts_about(self, agent: str | None, subject: str) -> list[tuple[str, str]]:
+        """``[(relation, object)]`` that ``agent`` (None: the robot) holds about ``subject``."""
+        with self._lock:
+            _, graph = self._view(agent)
+            entry = self._names.resolve(subject, "subject")
+            predicates = [r.iri for r in self._domain.relations.values()]
+            rows = self._backend.select(subject_facts(graph, entry.iri, predicates))
+            return sorted((self._relation_name(p), self._names.name_of(o)) for p, o in rows)
+
+    def values(self, agent: str | None, subject: str, relation: str) -> list[str]:
+        """Sorted objects of ``subject``'s ``relation`` in that agent's view."""
+        name = self._domain.relation(relation).name
+        return [o for r, o in self.facts_about(agent, subject) if r == name]
+
+    def value(self, agent: str | None, subject: str, relation: str) -> str | None:
+        """The one object of ``subject``'s ``relation`` in that agent's view, or None.
+
+        Raises:
+            KnowledgeBaseError: the relation has several values there (use `values`).
+        """
+        found = self.values(agent, subject, relation)
+        if len(found) > 1:
+            raise KnowledgeBaseError(
+                f"{subject} has {len(found)} {relation} values {found}: use values()"
+            )
+        return found[0] if found else None
+
+    def withdrawn_relations(self, agent: str, subject: str) -> list[str]:
+        """The relations of ``subject`` whose value ``agent`` no longer knows (withdrawn)."""
+        with self._lock:
+            _, graph = self._view(agent)
+            entry = self._names.resolve(subject, "subject")
+            rows = self._backend.select(subject_facts(graph, entry.iri, [WITHDRAWN]))
+            return sorted(self._relation_name(o) for _, o in rows)
+
+    def known_subjects(self, agent: str) -> set[str]:
+        """Things the agent holds a belief about: a spatial fact or a withdrawal marker.
+
+        An object a human never perceived (nor was told or injected about) is not among them,
+        and is therefore never a divergence.
+        """
+        with self._lock:
+            _, graph = self._view(agent)
+            rows = self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN]))
+            return {self._names.name_of(s) for (s,) in rows}
+
+    def divergences(self, agent: str | None = None, fresh: bool = False) -> list[Divergence]:
+        """Where a human's (or every human's) beliefs differ from the robot's facts.
+
+        SPARQL across the graphs, for all humans at once, over every spatial relation of the
+        domain (semantics in `kb.divergence`). The answers are kept per (human, subject) and
+        only what changed since the last call is asked again (one query for all humans);
+        ``fresh=True`` recomputes everything from scratch. Sorted by agent, subject,
+        property.
+        """
+        with self._lock:
+            if agent is None:
+                humans = self._names.agents(HUMAN)
+            else:
+                humans = [self._names.resolve(agent, "human", agent=HUMAN)]
+            if not humans:
+                return []
+            graphs = [agent_graph(h.name) for h in humans]
+            view = self._divergence_view
+            if fresh:
+                full, pairs = graphs, []
+            else:
+                full, pairs = view.plan(graphs)
+            if full:
+                key = tuple(full)
+                query = self._divergence_cache.get(key)
+                if query is None:
+                    query = self._divergence_cache[key] = self._divergence_query(graphs_scope(full))
+                view.store_full(full, self._backend.select(query))
+            if pairs:
+                view.store_pairs(pairs, self._select_pairs(pairs))
+            return view.divergences(graphs)  # humans are sorted: the result is sorted
+
+    def _to_divergence(self, row: tuple[str | None, ...]) -> Divergence:
+        g, s, p, rv, av = row
+        name_of = self._names.name_of
+        agent = (g or "")[len(AGENT_GRAPH_PREFIX) :]
+        return Divergence(agent, name_of(s), self._relation_name(p), name_of(rv), name_of(av))
+
+    def _select_pairs(self, pairs: list[tuple[URIRef, URIRef]]) -> list[tuple[str | None, ...]]:
+        """Divergence rows of a few (human graph, subject) pairs, the way the store is fast:
+        one query for all of them on Oxigraph; on rdflib one fixed query evaluated per pair
+        (a new text would cost rdflib ~0.1 s to parse)."""
+        if self._backend.hash_joins:
+            return self._backend.select(self._divergence_query(pairs_scope(pairs)))
+        query = self._divergence_cache.get(())
+        if query is None:
+            query = self._divergence_cache[()] = self._divergence_query(BOUND_SCOPE)
+        return self._backend.select_bound(query, [{"g": g, "s": s} for g, s in pairs])
+
+    def _divergence_query(self, scope: Scope) -> str:
+        spatial = self._domain.spatial_relations
+        return divergence_query(
+            scope,
+            [r.iri for r in spatial if r.functional],
+            [r.iri for r in spatial if not r.functional],
+            [*self._spatial, WITHDRAWN],
+            hash_joins=self._backend.hash_joins,
+        )
+
+    def match(self, description: Description, agent: str | None = None) -> list[str]:
+        """Sorted names of the things matching ``description`` in ``agent``'s view.
+
+        Type and attributes come from the static graph; relations to landmarks from the
+        agent's graph (None: the robot's).
+
+        Raises:
+            UnknownNameError: unknown class, attribute, value, relation or landmark.
+        """
+        with self._lock:
+            _, graph = self._view(agent)
+            key = (description, graph)
+            query = self._match_cache.get(key)
+            if query is None:
+                query = resolve_description(description, graph, self._domain, self._names)
+                if len(self._match_cache) >= _MATCH_CACHE_SIZE:
+                    self._match_cache.clear()
+                self._match_cache[key] = query
+            return sorted(self._names.name_of(x) for (x,) in self._backend.select(query))
+
+    def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
+        """Why and when ``agent``'s beliefs (about ``subject``, or all) changed, oldest first."""
+        with self._lock:
+            human = self._names.resolve(agent, "human", agent=HUMAN)
+            entry = self._names.resolve(subject, "subject") if subject is not None else None
+            rows = self._backend.select(records_query(human.iri, entry.iri if entry else None))
+            records = sorted(rows, key=lambda row: record_seq(row[0] or ""))
+            return [
+                BeliefRecord(
+                    human.name,
+                    self._names.name_of(s) or "",
+                    how_name(how),
+                    int(step or 0),
+                    cause or "",
+                )
+                for _, _, s, how, step, cause in records
+            ]
+
+    def sparql(self, query: str) -> list[dict[str, str | None]] | bool:
+        """Runs a user's raw SPARQL 1.1 query (SELECT, ASK, CONSTRUCT, DESCRIBE) as it is.
+
+        Prefixes are preset: rdf, rdfs, owl, xsd, skos, oro, bahis, ``ex:`` for the domain's
+        namespace, ``graph:`` (``graph:static``, ``graph:robot``) and ``agent:``
+        (``agent:ALICE``). The default graph is empty: name graphs with ``GRAPH``. Values are
+        full IRIs or literal lexical forms; CONSTRUCT gives subject/predicate/object rows.
+
+        Raises:
+            KnowledgeBaseError: a syntax error (one line).
+        """
+        if not isinstance(query, str):
+            raise KnowledgeBaseError(f"a SPARQL query must be a string, got {query!r}")
+        with self._lock:
+            result = self._backend.run(query, self._prefixes)
+        if isinstance(result, bool):
+            return result
+        variables, rows = result
+        return [dict(zip(variables, row, strict=True)) for row in rows]
+
+    def quads(self) -> set[tuple[str, str, str, str]]:
+        """Every quad of the dataset in N-Triples form (for comparing datasets)."""
+        with self._lock:
+            return set(self._backend.quads())

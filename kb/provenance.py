@@ -1,0 +1,72 @@
+"""Provenance of human beliefs, stored as RDF in ``urn:bahis:graph:provenance``.
+
+Each change of a human's belief about a subject is one ``bahis:BeliefRecord`` node::
+
+    <urn:bahis:record:000000007> a bahis:BeliefRecord ;
+        bahis:agent ex:ALICE ; bahis:about ex:BROWN_BOOK ; bahis:how bahis:perceived ;
+        bahis:step 1 ; bahis:cause "event 1: look ALICE at BEDSIDE_TABLE" .
+
+Records are IRIs numbered in creation order (not blank nodes), so they survive an export and
+an import unchanged and sort oldest first.
+"""
+
+from __future__ import annotations
+
+from rdflib import RDF, Literal, URIRef
+
+from kb.graphs import GRAPH_PROVENANCE, record_iri
+from kb.queries import PROVENANCE, iri
+from kb.stores import Quad
+from ontology.vocabulary import BAHIS
+
+HOW_TERMS = {
+    "perceived": BAHIS.perceived,
+    "told": BAHIS.told,
+    "injected": BAHIS.injected,
+    "withdrawn": BAHIS.withdrawn,
+}
+_HOW_NAMES = {str(term): name for name, term in HOW_TERMS.items()}
+
+
+def record_quads(
+    seq: int, agent: URIRef, subject: URIRef, how: str, step: int, cause: str
+) -> list[Quad]:
+    """The quads of one belief record."""
+    node = record_iri(seq)
+    g = GRAPH_PROVENANCE
+    return [
+        (node, RDF.type, BAHIS.BeliefRecord, g),
+        (node, BAHIS.agent, agent, g),
+        (node, BAHIS.about, subject, g),
+        (node, BAHIS.how, HOW_TERMS[how], g),
+        (node, BAHIS.step, Literal(step), g),
+        (node, BAHIS.cause, Literal(cause), g),
+    ]
+
+
+def records_query(agent: URIRef | None = None, subject: URIRef | None = None) -> str:
+    """``(record, agent, subject, how, step, cause)`` of the records, optionally filtered."""
+    a = iri(agent) if agent is not None else "?agent"
+    s = iri(subject) if subject is not None else "?subject"
+    return (
+        "SELECT ?r ?agent ?subject ?how ?step ?cause WHERE { "
+        f"GRAPH {PROVENANCE} {{ ?r {iri(RDF.type)} {iri(BAHIS.BeliefRecord)} ; "
+        f"{iri(BAHIS.agent)} {a} ; {iri(BAHIS.about)} {s} ; {iri(BAHIS.how)} ?how ; "
+        f"{iri(BAHIS.step)} ?step . OPTIONAL {{ ?r {iri(BAHIS.cause)} ?cause }} }} "
+        + (f"BIND({a} AS ?agent) " if agent is not None else "")
+        + (f"BIND({s} AS ?subject) " if subject is not None else "")
+        + "}"
+    )
+
+
+def last_record_query() -> str:
+    """Every record IRI (the knowledge base continues numbering after the highest)."""
+    return (
+        f"SELECT ?r WHERE {{ GRAPH {PROVENANCE} {{ ?r {iri(RDF.type)} "
+        f"{iri(BAHIS.BeliefRecord)} }} }}"
+    )
+
+
+def how_name(term: str | None) -> str:
+    """``perceived``... from the IRI of a ``bahis:how`` value."""
+    return _HOW_NAMES.get(term or "", term or "")

@@ -1,0 +1,345 @@
+"""The pluggable RDF stores behind a knowledge base, registered by name.
+
+Both stores hold one `rdflib.Dataset` (so the rest of rdflib's tooling works on either), but
+each runs the knowledge base's queries and writes the way that is fast on it:
+
+- ``"memory"``: rdflib's memory store; SPARQL texts are parsed once and kept (rdflib parses
+  slowly, DESIGN.md), writes are plain ``add``/``remove``.
+- ``"oxigraph"``: Oxigraph through oxrdflib (``Dataset(store=OxigraphStore(...))``), in memory
+  or on disk. Queries go to the Oxigraph store as strings (LIBRARIES.md: a prepared rdflib
+  query on this store silently falls back to rdflib's slow evaluator), results come back as
+  Oxigraph terms without rdflib's conversion, and a write is one SPARQL update (one
+  transaction).
+
+Cells of a result row are strings (the IRI, or the lexical form of a literal) or None when the
+variable is unbound: the knowledge base only ever asks for things whose kind it knows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import warnings
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from pathlib import Path
+from types import MappingProxyType
+from typing import Protocol
+
+import pyoxigraph as ox
+from oxrdflib import OxigraphStore
+from pyparsing import ParseException
+from rdflib import BNode, Dataset, Graph, Literal, URIRef
+from rdflib.exceptions import ParserError
+from rdflib.plugins.parsers.notation3 import BadSyntax
+from rdflib.plugins.parsers.ntriples import ParseError as NTriplesParseError
+from rdflib.plugins.sparql.processor import prepareQuery
+from rdflib.term import Node
+
+from kb.config import KBConfig
+from kb.errors import KnowledgeBaseError, UnknownNameError
+
+Quad = tuple[Node, Node, Node, URIRef]
+"""(subject, predicate, object, graph) in rdflib terms."""
+Row = tuple[str | None, ...]
+
+FORMATS: Mapping[str, tuple[str, ox.RdfFormat]] = MappingProxyType(
+    {"trig": ("trig", ox.RdfFormat.TRIG), "nquads": ("nquads", ox.RdfFormat.N_QUADS)}
+)
+"""Dataset formats: our name -> (rdflib's plugin name, Oxigraph's format)."""
+
+_PREPARED_CACHE_SIZE = 512
+
+
+@contextlib.contextmanager
+def rdflib_quiet() -> Iterator[None]:
+    """Silence exactly the DeprecationWarnings rdflib 7.6 raises from its own internals.
+
+    LIBRARIES.md: ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
+    warn about rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
+    nothing about them. Every other warning still reaches the user.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore",
+            message=r"Dataset\.(default_context|contexts) is deprecated",
+            category=DeprecationWarning,
+        )
+        warnings.filterwarnings(
+            "ignore", message=r".*ConjunctiveGraph is deprecated", category=DeprecationWarning
+        )
+        yield
+
+
+def one_line(error: BaseException, limit: int = 200) -> str:
+    """An exception's message squeezed onto one line (parsers print whole grammars)."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class Backend(Protocol):
+    """The operations a knowledge base needs from a store."""
+
+    name: str
+    dataset: Dataset
+    hash_joins: bool
+    """Whether MINUS and joins on subqueries are hashed (fast over whole graphs)."""
+
+    def select(self, query: str) -> list[Row]:
+        """Runs one of the knowledge base's own SELECT queries."""
+
+    def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
+        """Runs one SELECT once per set of initial variable bindings; rows concatenated."""
+
+    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+        """Runs a user's raw query: a bool for ASK, (variables, rows) otherwise."""
+
+    def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
+        """Removes then adds quads, as one transaction where the store has them."""
+
+    def quads(self) -> Iterator[tuple[str, str, str, str]]:
+        """Every quad as N-Triples strings (Oxigraph's formatting for both stores, so plain and
+        xsd:string literals compare equal), for comparison and counting."""
+
+    def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
+        """Writes the whole dataset to ``path`` in format ``fmt`` (a key of FORMATS)."""
+
+    def load(self, path: Path, fmt: str) -> None:
+        """Adds the quads of a dataset file; raises KnowledgeBaseError when it is corrupt."""
+
+    def is_empty(self) -> bool:
+        """Whether the store holds no quad at all (a new store, not a reopened one)."""
+
+    def close(self) -> None:
+        """Releases the store (the on-disk lock of an Oxigraph directory)."""
+
+
+class MemoryBackend:
+    """rdflib's pure-Python memory store (no dependency beyond rdflib, slow on big graphs)."""
+
+    name = "memory"
+    hash_joins = False
+
+    def __init__(self, config: KBConfig) -> None:
+        if config.path is not None:
+            raise KnowledgeBaseError(
+                f"store 'memory' cannot live on disk (path={config.path}): use store='oxigraph'"
+            )
+        self.dataset = Dataset(store="Memory")
+        self._graphs: dict[URIRef, Graph] = {}
+        self._prepared: dict[str, object] = {}
+        # rdflib reports some errors in users' queries (an undeclared prefix) as a bare
+        # Exception; an empty Oxigraph store checks the syntax first, with a clear message.
+        self._checker = ox.Store()
+
+    def _graph(self, iri: URIRef) -> Graph:
+        graph = self._graphs.get(iri)
+        if graph is None:
+            graph = self._graphs[iri] = self.dataset.graph(iri)
+        return graph
+
+    def _prepare(self, query: str, prefixes: Mapping[str, str] | None = None) -> object:
+        prepared = self._prepared.get(query) if prefixes is None else None
+        if prepared is None:
+            prepared = prepareQuery(query, initNs=dict(prefixes or {}))
+            if prefixes is None:
+                if len(self._prepared) >= _PREPARED_CACHE_SIZE:
+                    self._prepared.clear()
+                self._prepared[query] = prepared
+        return prepared
+
+    def select(self, query: str) -> list[Row]:
+        with rdflib_quiet():
+            result = self.dataset.query(self._prepare(query))
+            return [tuple(None if v is None else str(v) for v in row) for row in result]
+
+    def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
+        prepared = self._prepare(query)
+        rows: list[Row] = []
+        with rdflib_quiet():
+            for binding in bindings:
+                result = self.dataset.query(prepared, initBindings=dict(binding))
+                rows += [tuple(None if v is None else str(v) for v in row) for row in result]
+        return rows
+
+    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+        try:
+            self._checker.query(query, prefixes=dict(prefixes))
+        except SyntaxError as error:
+            raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+        try:
+            prepared = self._prepare(query, prefixes)
+        except ParseException as error:
+            raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+        try:
+            with rdflib_quiet():
+                result = self.dataset.query(prepared)
+                if result.type == "ASK":
+                    return bool(result.askAnswer)
+                if result.type in ("CONSTRUCT", "DESCRIBE"):
+                    rows = [(str(s), str(p), str(o)) for s, p, o in result.graph]
+                    return ["subject", "predicate", "object"], rows
+                variables = [str(v) for v in result.vars or ()]
+                rows = [tuple(None if v is None else str(v) for v in row) for row in result]
+                return variables, rows
+        except OSError as error:  # e.g. a SERVICE clause whose endpoint cannot be reached
+            raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
+
+    def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
+        for s, p, o, g in remove:
+            self._graph(g).remove((s, p, o))
+        additions = [(s, p, o, self._graph(g)) for s, p, o, g in add]
+        if additions:
+            self.dataset.addN(additions)
+
+    def quads(self) -> Iterator[tuple[str, str, str, str]]:
+        for graph in list(self.dataset.graphs()):
+            for s, p, o in graph:
+                yield (
+                    str(_to_ox(s)),
+                    str(_to_ox(p)),
+                    str(_to_ox(o)),
+                    str(_to_ox(graph.identifier)),
+                )
+
+    def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
+        for prefix, namespace in prefixes.items():
+            self.dataset.bind(prefix, namespace, override=True)
+        with rdflib_quiet():
+            self.dataset.serialize(destination=str(path), format=FORMATS[fmt][0])
+
+    def load(self, path: Path, fmt: str) -> None:
+        try:
+            with rdflib_quiet():
+                self.dataset.parse(source=str(path), format=FORMATS[fmt][0])
+        except (BadSyntax, NTriplesParseError, ParserError, SyntaxError, ValueError) as error:
+            # ValueError includes UnicodeDecodeError (a binary file)
+            raise KnowledgeBaseError(f"{path}: not a valid {fmt} file: {one_line(error)}") from None
+        self._graphs.clear()
+
+    def is_empty(self) -> bool:
+        return all(len(g) == 0 for g in self.dataset.graphs())
+
+    def close(self) -> None:
+        self._graphs.clear()
+
+
+def _to_ox(term: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    if isinstance(term, Literal):
+        if term.language:
+            return ox.Literal(str(term), language=term.language)
+        datatype = ox.NamedNode(str(term.datatype)) if term.datatype else None
+        return ox.Literal(str(term), datatype=datatype)
+    if isinstance(term, BNode):
+        return ox.BlankNode(str(term))
+    raise KnowledgeBaseError(f"cannot store the RDF term {term!r}")
+
+
+def _ox_value(term: object) -> str | None:
+    return None if term is None else term.value  # type: ignore[attr-defined]
+
+
+class OxigraphBackend:
+    """Oxigraph (Rust) through oxrdflib: in memory, or persistent in ``config.path``."""
+
+    name = "oxigraph"
+    hash_joins = True
+
+    def __init__(self, config: KBConfig) -> None:
+        try:
+            self._store = ox.Store(str(config.path)) if config.path is not None else ox.Store()
+        except OSError as error:
+            raise KnowledgeBaseError(
+                f"{config.path}: cannot open the Oxigraph store: {one_line(error)}"
+            ) from None
+        self.dataset = Dataset(store=OxigraphStore(store=self._store))
+
+    def select(self, query: str) -> list[Row]:
+        return [tuple(_ox_value(t) for t in solution) for solution in self._store.query(query)]
+
+    def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
+        rows: list[Row] = []
+        for binding in bindings:
+            subs = {ox.Variable(k): ox.NamedNode(str(v)) for k, v in binding.items()}
+            solutions = self._store.query(query, substitutions=subs)
+            rows += [tuple(_ox_value(t) for t in solution) for solution in solutions]
+        return rows
+
+    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+        try:
+            result = self._store.query(query, prefixes=dict(prefixes))
+            if isinstance(result, ox.QueryBoolean):
+                return bool(result)
+            if isinstance(result, ox.QueryTriples):
+                rows = [(t.subject.value, t.predicate.value, t.object.value) for t in result]
+                return ["subject", "predicate", "object"], rows
+            variables = [v.value for v in result.variables]
+            return variables, [tuple(_ox_value(t) for t in solution) for solution in result]
+        except SyntaxError as error:
+            raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+        except OSError as error:
+            raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
+
+    def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
+        removed = [ox.Quad(_to_ox(s), _to_ox(p), _to_ox(o), _to_ox(g)) for s, p, o, g in remove]
+        added = [ox.Quad(_to_ox(s), _to_ox(p), _to_ox(o), _to_ox(g)) for s, p, o, g in add]
+        if not removed:
+            if added:
+                self._store.extend(added)  # one transaction
+            return
+        # One SPARQL update is one transaction: on disk, a crash never leaves half a change.
+        text = "DELETE DATA { " + " ".join(_quad_text(q) for q in removed) + " }"
+        if added:
+            text += " ; INSERT DATA { " + " ".join(_quad_text(q) for q in added) + " }"
+        self._store.update(text)
+
+    def quads(self) -> Iterator[tuple[str, str, str, str]]:
+        for quad in self._store:
+            yield str(quad.subject), str(quad.predicate), str(quad.object), str(quad.graph_name)
+
+    def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
+        self._store.dump(str(path), format=FORMATS[fmt][1], prefixes=dict(prefixes))
+
+    def load(self, path: Path, fmt: str) -> None:
+        try:
+            self._store.load(path=str(path), format=FORMATS[fmt][1])
+        except (SyntaxError, ValueError) as error:
+            raise KnowledgeBaseError(f"{path}: not a valid {fmt} file: {one_line(error)}") from None
+
+    def is_empty(self) -> bool:
+        return len(self._store) == 0
+
+    def close(self) -> None:
+        # The directory lock goes with the last reference to the Oxigraph store.
+        self._store.flush()
+        self.dataset.store._store = None  # type: ignore[attr-defined]
+        del self._store
+
+
+def _quad_text(quad: ox.Quad) -> str:
+    return f"GRAPH {quad.graph_name} {{ {quad.subject} {quad.predicate} {quad.object} }}"
+
+
+class ClosedBackend:
+    """What a closed knowledge base holds: every use is a clear error, not a crash."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __getattr__(self, attribute: str) -> object:
+        raise KnowledgeBaseError(f"the knowledge base ({self.name} store) is closed")
+
+
+STORES: Mapping[str, Callable[[KBConfig], Backend]] = MappingProxyType(
+    {"memory": MemoryBackend, "oxigraph": OxigraphBackend}
+)
+"""Store name -> factory taking the config (rdflib's plugin idea, without global mutation)."""
+
+
+def open_store(config: KBConfig) -> Backend:
+    """The backend a config names; unknown names raise with a suggestion."""
+    try:
+        factory = STORES[config.store]
+    except KeyError:
+        raise UnknownNameError("store", config.store, STORES) from None
+    return factory(config)

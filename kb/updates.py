@@ -1,0 +1,171 @@
+"""Writing dynamic facts: replacement per subject, implied super-properties, withdrawal.
+
+A knowledge base keeps a mirror of its dynamic graphs (graph -> subject -> the set of
+``(predicate, object)`` pairs stored), so an update is a diff: only the triples that change are
+written, in one store transaction, and a subject whose facts did not change records no
+provenance and notifies nobody (the reasoner re-perceives the same objects many times a
+second). The mirror is rebuilt from the store whenever a dataset is opened or imported.
+
+Semantics (spec/interfaces.md, DESIGN.md):
+- an update *replaces* every fact of each listed subject in that graph, so a functional
+  relation (``isOn``) is replaced, never accumulated, and a subject's withdrawal markers go;
+- each fact is also written with its implied super-properties (``isOn`` -> ``oro:isAt``);
+- a withdrawal removes the human's spatial facts about the subject and keeps one marker
+  ``<subject> bahis:withdrawnBelief <relation>`` per relation she had, so she still *holds a
+  belief* about it (that she does not know where it is), which divergence reports as null.
+"""
+
+from __future__ import annotations
+
+import operator
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+from rdflib import URIRef
+
+from kb.errors import KnowledgeBaseError
+from kb.names import Names
+from kb.stores import Quad
+from ontology.domain import Domain
+from ontology.vocabulary import BAHIS
+
+Pair = tuple[URIRef, URIRef]
+"""(predicate, object) of one stored triple of a subject."""
+WITHDRAWN = BAHIS.withdrawnBelief
+
+FactsInput = Mapping[str, Iterable[tuple[str, str]] | Mapping[str, str]]
+"""``{subject: [(relation, object), ...]}``, or ``{subject: {relation: object}}`` (the shape of
+a scenario's ``beliefs:``)."""
+
+
+def withdrawn(
+    current: frozenset[Pair], spatial: frozenset[URIRef], implied: frozenset[URIRef]
+) -> frozenset[Pair]:
+    """The pairs left after a withdrawal: non-spatial facts, old and new markers."""
+    markers = {(WITHDRAWN, p) for p, _ in current if p in spatial}
+    kept = {(p, o) for p, o in current if p not in spatial and p not in implied}
+    return frozenset(kept | markers)
+
+
+def check_step(step: object) -> int:
+    """A valid step number (numpy integers accepted, bools not)."""
+    try:
+        value = operator.index(step)  # type: ignore[arg-type]
+    except TypeError:
+        raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}") from None
+    if value < 0 or isinstance(step, bool):
+        raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}")
+    return value
+
+
+def check_cause(cause: object) -> str:
+    """A valid cause (free text)."""
+    if not isinstance(cause, str):
+        raise KnowledgeBaseError(f"cause must be a string, got {cause!r}")
+    return cause
+
+
+def resolve_facts(
+    facts: FactsInput,
+    names: Names,
+    domain: Domain,
+    supers: Mapping[URIRef, tuple[URIRef, ...]],
+) -> dict[URIRef, frozenset[Pair]]:
+    """Resolves ``{subject: facts}`` into the pairs to store (each fact and its implied
+    super-properties), validating everything first so that an error leaves the store
+    untouched: known subjects, relations and objects, one value per functional relation.
+
+    On the perception path (the reasoner calls it for every human many times a second):
+    exact names are plain dictionary hits; only unusual spellings go through resolution.
+    """
+    if not isinstance(facts, Mapping):
+        raise KnowledgeBaseError(f"facts must be a mapping subject -> facts, got {facts!r}")
+    relations = domain.relations
+    desired: dict[URIRef, frozenset[Pair]] = {}
+    for subject_name, raw in facts.items():
+        subject = names.get(subject_name) or names.resolve(subject_name, "subject")
+        items = raw.items() if isinstance(raw, Mapping) else raw
+        pairs: set[Pair] = set()
+        functional: dict[str, URIRef] = {}
+        for item in items:
+            if isinstance(item, str) or len(item) != 2:
+                raise KnowledgeBaseError(
+                    f"facts of {subject.name}: expected (relation, object) pairs, got {item!r}"
+                )
+            relation_name, obj_name = item
+            relation = relations.get(relation_name) or domain.relation(relation_name)
+            obj = names.get(obj_name) or names.resolve(obj_name, f"object of {relation.name}")
+            if relation.functional:
+                if functional.setdefault(relation.name, obj.iri) != obj.iri:
+                    raise KnowledgeBaseError(
+                        f"facts of {subject.name}: {relation.name} is functional: got "
+                        f"{names.name_of(str(functional[relation.name]))} and {obj.name}"
+                    )
+            pairs.add((relation.iri, obj.iri))
+            for parent in supers.get(relation.iri, ()):
+                pairs.add((parent, obj.iri))
+        desired[subject.iri] = frozenset(pairs)
+    return desired
+
+
+@dataclass
+class Diff:
+    """What one update changes in one graph."""
+
+    graph: URIRef
+    removed: list[Quad] = field(default_factory=list)
+    added: list[Quad] = field(default_factory=list)
+    new: dict[URIRef, frozenset[Pair]] = field(default_factory=dict)
+
+    @property
+    def changed(self) -> list[URIRef]:
+        """Subjects whose stored pairs change, in the order they were given."""
+        return list(self.new)
+
+
+class BeliefState:
+    """The mirror of the dynamic graphs (robot and humans)."""
+
+    def __init__(self) -> None:
+        self._graphs: dict[URIRef, dict[URIRef, frozenset[Pair]]] = {}
+
+    def pairs(self, graph: URIRef, subject: URIRef) -> frozenset[Pair]:
+        """The stored pairs of a subject in a graph (empty when none)."""
+        return self._graphs.get(graph, {}).get(subject, frozenset())
+
+    def subjects(self, graph: URIRef) -> dict[URIRef, frozenset[Pair]]:
+        """Every subject of a graph with its pairs (a copy)."""
+        return dict(self._graphs.get(graph, {}))
+
+    def load(self, rows: Iterable[tuple[str, str, str, str]]) -> None:
+        """Rebuilds the mirror from ``(graph, subject, predicate, object)`` rows of the store."""
+        graphs: dict[URIRef, dict[URIRef, set[Pair]]] = {}
+        for g, s, p, o in rows:
+            graphs.setdefault(URIRef(g), {}).setdefault(URIRef(s), set()).add(
+                (URIRef(p), URIRef(o))
+            )
+        self._graphs = {
+            g: {s: frozenset(pairs) for s, pairs in subjects.items()}
+            for g, subjects in graphs.items()
+        }
+
+    def diff(self, graph: URIRef, desired: Mapping[URIRef, frozenset[Pair]]) -> Diff:
+        """The triples to remove and add so each listed subject has exactly ``desired`` pairs."""
+        result = Diff(graph)
+        for subject, pairs in desired.items():
+            current = self.pairs(graph, subject)
+            if current == pairs:
+                continue
+            result.removed += [(subject, p, o, graph) for p, o in current - pairs]
+            result.added += [(subject, p, o, graph) for p, o in pairs - current]
+            result.new[subject] = pairs
+        return result
+
+    def commit(self, diff: Diff) -> None:
+        """Records a diff once the store has applied it."""
+        subjects = self._graphs.setdefault(diff.graph, {})
+        for subject, pairs in diff.new.items():
+            if pairs:
+                subjects[subject] = pairs
+            else:
+                subjects.pop(subject, None)

@@ -1,0 +1,334 @@
+"""Checking a domain ontology against the conventions of spec/ontology.md.
+
+People author domains by hand or in Protégé and the rest of bahis trusts the `Domain` blindly,
+so every violation is reported here at once, each naming the file and the term, with what to do:
+a term a person must name without ``rdfs:label``, an individual typed with an unknown class or a
+class outside the core categories, an attribute without range or values, an undeclared (misspelt)
+property, words that name two different things. Errors stop `load_domain`; warnings do not.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections import defaultdict
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from rdflib import OWL, RDF, Graph, Literal, URIRef
+
+from ontology.errors import OntologyFileError, did_you_mean
+from ontology.schema import (
+    CORE_NAMESPACES,
+    ROOT_NAMES,
+    SYSTEM_NAMESPACES,
+    Schema,
+    local_name,
+    namespace_of,
+    spoken_name,
+)
+from ontology.vocabulary import BAHIS
+
+
+class Severity(enum.Enum):
+    """How bad a problem is: an error stops loading, a warning is only reported."""
+
+    ERROR = "error"
+    WARNING = "warning"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One violation of the ontology conventions, in one file, about one term."""
+
+    file: str
+    term: str
+    message: str
+    severity: Severity = Severity.ERROR
+
+    @property
+    def is_error(self) -> bool:
+        """Whether the problem stops `load_domain`."""
+        return self.severity is Severity.ERROR
+
+    def __str__(self) -> str:
+        where = f"{self.file}: {self.term}: " if self.term else f"{self.file}: "
+        prefix = "warning: " if self.severity is Severity.WARNING else ""
+        return f"{where}{prefix}{self.message}"
+
+
+def validate_ontology(path: str | Path) -> list[Problem]:
+    """Every problem of one ontology file (checked together with the core), errors first.
+
+    Args:
+        path: a path to a ``.ttl``/``.owl``/``.rdf``/``.nt`` file, or a bundled name.
+
+    Returns:
+        The problems, errors before warnings; an empty list means the file is a valid domain.
+        A file that cannot be read at all gives a single problem without term.
+    """
+    from ontology.loader import load_sources  # the loader imports this module
+    from ontology.parsing import resolve
+
+    try:
+        loaded = load_sources([resolve(path)])
+    except OntologyFileError as error:
+        return [Problem(error.file, "", error.reason)]
+    return loaded.problems
+
+
+def format_failure(errors: list[Problem]) -> str:
+    """The one-line message of `load_domain`'s OntologyError: the first error and a count."""
+    first = str(errors[0])
+    rest = len(errors) - 1
+    if rest:
+        plural = "s" if rest > 1 else ""
+        first += f" (and {rest} more error{plural}: `bahis validate FILE` lists all)"
+    return first
+
+
+def check(
+    schema: Schema, domain_files: list[tuple[str, Graph]], core_display: str
+) -> list[Problem]:
+    """Every problem of the merged graph, attributed to the domain file that defines each term."""
+    return _Checker(schema, domain_files, core_display).run()
+
+
+class _Checker:
+    def __init__(self, schema: Schema, files: list[tuple[str, Graph]], core_display: str) -> None:
+        self.schema = schema
+        self.graph = schema.graph
+        self.files = files
+        self.core_display = core_display
+        self.problems: list[Problem] = []
+        self.category = schema.category_classes()
+        self.attributes = schema.attributes()
+        self.relations = [p for p, _ in schema.relations()]
+        self.tasks = schema.task_classes()
+        self.range_classes: set[URIRef] = set()
+        for attribute in self.attributes:
+            for cls in schema.ranges(attribute):
+                self.range_classes |= schema.subclasses(cls)
+
+    # ---------------------------------------------------------------- helpers
+    def file_of(self, term: URIRef) -> str | None:
+        """The domain file defining the term (None for terms of the core only)."""
+        for display, graph in self.files:
+            if (term, None, None) in graph:
+                return display
+        for display, graph in self.files:
+            if (None, None, term) in graph or (None, term, None) in graph:
+                return display
+        return None
+
+    def report(self, term: URIRef | None, message: str, warning: bool = False,
+               file: str | None = None) -> None:
+        where = file or (self.file_of(term) if term is not None else None)
+        if where is None:
+            where = self.files[0][0] if self.files and term is None else self.core_display
+        severity = Severity.WARNING if warning else Severity.ERROR
+        name = local_name(term) if term is not None else ""
+        self.problems.append(Problem(where, name, message, severity))
+
+    def in_domain_files(self, term: URIRef) -> bool:
+        return any((term, None, None) in graph for _, graph in self.files)
+
+    def domain_triples(self, predicate=None) -> Iterable[tuple]:
+        for _, graph in self.files:
+            yield from graph.triples((None, predicate, None))
+
+    def need_label(self, term: URIRef, what: str) -> None:
+        if not self.schema.has_label(term):
+            hint = spoken_name(local_name(term))
+            self.report(term, f"{what} has no rdfs:label (the word people use for it): "
+                              f'add rdfs:label "{hint}"')
+
+    # ---------------------------------------------------------------- checks
+    def run(self) -> list[Problem]:
+        self.check_labels()
+        self.check_attributes()
+        self.check_types()
+        self.check_unused_classes()
+        self.check_properties_declared()
+        self.check_attribute_values()
+        self.check_name_clashes()
+        self.check_words()
+        self.check_not_empty()
+        unique = list(dict.fromkeys(self.problems))
+        return sorted(unique, key=lambda p: p.severity is not Severity.ERROR)
+
+    def check_labels(self) -> None:
+        for cls in sorted(self.category):
+            self.need_label(cls, "class")
+        for task in self.tasks:
+            self.need_label(task, "task")
+        for relation in self.relations:
+            self.need_label(relation, "relation")
+        for attribute in self.attributes:
+            self.need_label(attribute, "attribute")
+
+    def check_attributes(self) -> None:
+        for attribute in self.attributes:
+            ranges = self.schema.ranges(attribute)
+            if not ranges:
+                self.report(attribute, "attribute has no rdfs:range: declare the class of its "
+                                       "values (e.g. rdfs:range ex:Material)")
+                continue
+            if len(ranges) > 1:
+                names = ", ".join(local_name(r) for r in ranges)
+                self.report(attribute, f"attribute has several ranges ({names}): its values are "
+                                       "read from the first only", warning=True)
+            values = self.schema.instances(ranges[0])
+            if not values:
+                self.report(attribute, f"attribute's range {local_name(ranges[0])} has no values: "
+                                       f"declare them (ex:x a {local_name(ranges[0])} ; "
+                                       'rdfs:label "x")')
+            for value in values:
+                self.need_label(value, f"value of {local_name(attribute)}")
+
+    def _acceptable_type(self, cls: URIRef) -> bool:
+        namespace = namespace_of(cls)
+        return (cls in self.category or cls in self.range_classes or cls in self.tasks
+                or namespace in CORE_NAMESPACES or namespace in SYSTEM_NAMESPACES)
+
+    def check_types(self) -> None:
+        declared = self.schema.declared_classes()
+        known_names = sorted({local_name(c) for c in declared})
+        for subject, _, cls in self.domain_triples(RDF.type):
+            if not isinstance(cls, URIRef) or namespace_of(cls) in SYSTEM_NAMESPACES:
+                continue
+            if cls not in declared:
+                hint = did_you_mean(local_name(cls), known_names)
+                extra = f" (did you mean {hint}?)" if hint else ""
+                self.report(subject if isinstance(subject, URIRef) else None,
+                            f"typed with unknown class {local_name(cls)}{extra}: declare it "
+                            f"(a owl:Class ; rdfs:subClassOf one of {ROOT_NAMES})")
+            elif not self._acceptable_type(cls):
+                self.report(cls, f"class is the type of {local_name(subject)} but is not under "
+                                 f"any core term ({ROOT_NAMES}): add rdfs:subClassOf one of them")
+
+    def check_unused_classes(self) -> None:
+        for display, graph in self.files:
+            for cls in sorted(set(graph.subjects(RDF.type, OWL.Class))):
+                if not isinstance(cls, URIRef) or self._acceptable_type(cls):
+                    continue
+                if namespace_of(cls) in self.schema.foreign_namespaces:
+                    continue
+                if (None, RDF.type, cls) in self.graph:
+                    continue  # reported by check_types
+                self.report(cls, f"class is not under any core term ({ROOT_NAMES}) nor the "
+                                 "range of an attribute: bahis ignores it", warning=True,
+                            file=display)
+
+    def check_properties_declared(self) -> None:
+        declared = self.schema.declared_properties()
+        names = sorted({local_name(p) for p in declared})
+        own = {namespace_of(c) for c in self.category if self.in_domain_files(c)}
+        own |= CORE_NAMESPACES
+        seen = set()
+        for display, graph in self.files:
+            for subject, predicate in graph.subject_predicates():
+                if predicate in declared or predicate in seen or namespace_of(predicate) not in own:
+                    continue
+                seen.add(predicate)
+                hint = did_you_mean(local_name(predicate), names)
+                extra = f" (did you mean {hint}?)" if hint else ""
+                self.report(subject if isinstance(subject, URIRef) else None,
+                            f"uses undeclared property {local_name(predicate)}{extra}",
+                            file=display)
+
+    def check_attribute_values(self) -> None:
+        for attribute in self.attributes:
+            ranges = self.schema.ranges(attribute)
+            values = set(self.schema.instances(ranges[0])) if ranges else set()
+            value_names = sorted(local_name(v) for v in values)
+            functional = self.schema.has_type(attribute, OWL.FunctionalProperty)
+            per_subject: dict[URIRef, int] = defaultdict(int)
+            for subject, _, value in self.domain_triples(attribute):
+                name = local_name(attribute)
+                per_subject[subject] += 1
+                if isinstance(value, Literal):
+                    cls = local_name(ranges[0]) if ranges else "its range"
+                    self.report(subject, f"{name} value is the literal {str(value)!r}: use an "
+                                         f"individual of {cls} (e.g. ex:red)")
+                elif ranges and value not in values:
+                    hint = did_you_mean(local_name(value), value_names)
+                    extra = f" (did you mean {hint}?)" if hint else ""
+                    self.report(subject, f"{name} value {local_name(value)} is not a "
+                                         f"{local_name(ranges[0])}{extra}")
+            if functional:
+                for subject, count in per_subject.items():
+                    if count > 1:
+                        self.report(subject, f"{local_name(attribute)} is functional but has "
+                                             f"{count} values")
+
+    def check_name_clashes(self) -> None:
+        by_name: dict[str, set[URIRef]] = defaultdict(set)
+        for term in [*self.category, *self.attributes, *self.relations, *self.tasks]:
+            by_name[local_name(term)].add(term)
+        for subject, _, cls in self.graph.triples((None, RDF.type, None)):
+            if cls in self.category and isinstance(subject, URIRef):
+                by_name[local_name(subject)].add(subject)
+        for name, terms in sorted(by_name.items()):
+            if len(terms) > 1:
+                iris = ", ".join(sorted(str(t) for t in terms))
+                self.report(sorted(terms)[-1], f"local name {name} names several terms ({iris}): "
+                                               "bahis refers to terms by local name")
+
+    def check_words(self) -> None:
+        owners: dict[str, dict[URIRef, str]] = defaultdict(dict)
+
+        def add(term: URIRef, what: str, required: bool = True) -> None:
+            words = self.schema.words(term, required=required)
+            for word in words.all() if words else ():
+                owners[word.lower()].setdefault(term, what)
+
+        for cls in self.category:
+            add(cls, "class")
+        for task in self.tasks:
+            add(task, "task")
+        for relation in self.relations:
+            add(relation, "relation")
+        for attribute in self.attributes:
+            add(attribute, "attribute")
+            for cls in self.schema.ranges(attribute)[:1]:
+                for value in self.schema.instances(cls):
+                    add(value, f"value of {local_name(attribute)}")
+        for subject, _, cls in self.graph.triples((None, RDF.type, None)):
+            if cls in self.category and isinstance(subject, URIRef):
+                add(subject, "individual", required=False)
+        for word, terms in sorted(owners.items()):
+            if len(terms) > 1 and not self._harmless(terms):
+                named = ", ".join(f"{local_name(t)} ({w})" for t, w in sorted(terms.items()))
+                culprit = next((t for t in sorted(terms) if self.in_domain_files(t)),
+                               sorted(terms)[0])
+                self.report(culprit, f"the word {word!r} names several terms: {named}",
+                            warning=True)
+
+    def _harmless(self, terms: dict[URIRef, str]) -> bool:
+        """Shared words that are not confusing: an individual named like its own class, and
+        relations told apart by their landmark class ("from")."""
+        relations = [t for t, what in terms.items() if what == "relation"]
+        if len(relations) == len(terms) and all(
+            (t, BAHIS.landmarkClass, None) in self.graph for t in relations
+        ):
+            return True
+        individuals = [t for t, what in terms.items() if what == "individual"]
+        classes = [t for t, what in terms.items() if what == "class"]
+        if len(individuals) == 1 and len(individuals) + len(classes) == len(terms):
+            types = set(self.graph.objects(individuals[0], RDF.type))
+            ancestors = set(types)
+            for cls in types:
+                if isinstance(cls, URIRef):
+                    ancestors |= self.schema.superclasses(cls)
+            return all(cls in ancestors for cls in classes)
+        return False
+
+    def check_not_empty(self) -> None:
+        for display, graph in self.files:
+            if not any((c, None, None) in graph for c in self.category) and not any(
+                (None, RDF.type, c) in graph for c in self.category
+            ):
+                self.problems.append(Problem(
+                    display, "", f"declares no class under the core terms ({ROOT_NAMES}) and no "
+                                 "individual of one: is this a bahis domain?", Severity.WARNING))

@@ -1,0 +1,156 @@
+"""The spatial facts of one world (the true one, or one human's believed one), kept up to date
+incrementally.
+
+A world is a pose per body and a mask of the bodies it contains. When a few bodies move, only the
+subjects whose facts can change are recomputed: the moved ones, those that rested on / were in /
+were next to them, and those the moved ones now come under or around. Callers get back the subjects
+whose facts changed, which is what the knowledge base is written with (cheap updates).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from reasoner.config import GeometryConfig
+from reasoner.layout import Layout
+from reasoner.relations import (
+    container_matrix,
+    next_to_matrix,
+    pick_container,
+    pick_room,
+    pick_support,
+    support_matrix,
+)
+
+Fact = tuple[str, str]
+"""A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""
+
+
+class FactModel:
+    """Facts of every present body of a world, by body index.
+
+    Args:
+        layout: the bodies' constants.
+        config: the thresholds.
+    """
+
+    def __init__(self, layout: Layout, config: GeometryConfig) -> None:
+        self.layout = layout
+        self.config = config
+        n = len(layout)
+        self.support = np.full(n, -1)
+        self.container = np.full(n, -1)
+        self.room = np.full(n, -1)
+        self.next_to: list[set[int]] = [set() for _ in range(n)]
+        self.facts: list[tuple[Fact, ...]] = [() for _ in range(n)]
+        self._started = False
+
+    def refresh(self, pose: np.ndarray, present: np.ndarray,
+                changed: Iterable[int] | None = None) -> set[int]:
+        """Recompute after the bodies in ``changed`` moved, appeared or disappeared (None: all).
+
+        Returns:
+            The indices of the subjects whose facts changed.
+        """
+        layout = self.layout
+        if changed is None or not self._started:
+            affected = np.arange(len(layout))
+            self._started = True
+        else:
+            moved = np.array(sorted(set(changed)), dtype=int)
+            if len(moved) == 0:
+                return set()
+            affected = self._affected(pose, present, moved)
+        if len(affected) == 0:
+            return set()
+        touched = set(affected.tolist())
+        live = affected[present[affected]]
+        self.support[affected] = -1
+        self.container[affected] = -1
+        self.room[affected] = -1
+        if len(live):
+            self.support[live] = pick_support(layout, pose, present, live, self.config)
+            self.container[live] = pick_container(layout, pose, present, live)
+            self.room[live] = pick_room(layout, pose, live)
+        near = (next_to_matrix(layout, pose, present, live, self.support, self.container,
+                               self.room, self.config)
+                if len(live) else np.zeros((0, len(layout)), dtype=bool))
+        new_sets = {int(i): set() for i in affected}
+        for row, i in enumerate(live.tolist()):
+            new_sets[i] = set(np.flatnonzero(near[row]).tolist())
+        for i, new in new_sets.items():
+            old = self.next_to[i]
+            for j in new - old:
+                if j not in new_sets and layout.is_object[j]:
+                    self.next_to[j].add(i)
+                    touched.add(j)
+            for j in old - new:
+                if j not in new_sets:
+                    self.next_to[j].discard(i)
+                    touched.add(j)
+            self.next_to[i] = new
+        changed_subjects = set()
+        for i in touched:
+            facts = self._facts_of(i, present)
+            if facts != self.facts[i]:
+                self.facts[i] = facts
+                changed_subjects.add(i)
+        return changed_subjects
+
+    def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
+        layout = self.layout
+        affected = set(moved.tolist())
+        refer = np.isin(self.support, moved) | np.isin(self.container, moved)
+        affected.update(np.flatnonzero(refer).tolist())
+        for i in moved.tolist():
+            affected.update(self.next_to[i])
+        candidates = np.flatnonzero(present & layout.is_object)
+        if len(candidates):
+            comes_under = support_matrix(layout, pose, present, candidates, moved, self.config)
+            affected.update(candidates[comes_under.any(axis=1)].tolist())
+            boxes = moved[layout.container[moved]]
+            if len(boxes):
+                holds = container_matrix(layout, pose, present, candidates, boxes)
+                affected.update(candidates[holds.any(axis=1)].tolist())
+        return np.array(sorted(affected), dtype=int)
+
+    def _facts_of(self, i: int, present: np.ndarray) -> tuple[Fact, ...]:
+        if not present[i]:
+            return ()
+        names = self.layout.names
+        facts: list[Fact] = []
+        if self.support[i] >= 0:
+            facts.append(("isOn", names[self.support[i]]))
+        if self.container[i] >= 0:
+            facts.append(("isIn", names[self.container[i]]))
+        if self.room[i] >= 0:
+            facts.append(("isIn", self.layout.room_names[self.room[i]]))
+        facts.extend(("isNextTo", names[j]) for j in self.next_to[i])
+        return tuple(sorted(facts))
+
+    def dependents(self, i: int) -> list[int]:
+        """Bodies resting on or contained in body ``i``, recursively (what moves with it)."""
+        found: list[int] = []
+        frontier = [i]
+        while frontier:
+            current = frontier.pop()
+            children = np.flatnonzero((self.support == current) | (self.container == current))
+            for child in children.tolist():
+                if child != i and child not in found:
+                    found.append(child)
+                    frontier.append(child)
+        return found
+
+    def inside_closed(self, open_: np.ndarray) -> np.ndarray:
+        """``(N,)`` whether each body is inside a closed container, at any depth."""
+        hidden = np.zeros(len(self.layout), dtype=bool)
+        current = self.container.copy()
+        for _ in range(len(self.layout)):
+            inside = current >= 0
+            if not inside.any():
+                break
+            hidden |= inside & ~open_[np.maximum(current, 0)]
+            current = np.where(inside, self.container[np.maximum(current, 0)], -1)
+        return hidden

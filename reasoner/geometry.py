@@ -1,0 +1,109 @@
+"""Small vectorised geometry helpers shared by relations, visibility and reach.
+
+Poses are ``(N, 4)`` float arrays ``x, y, z, yaw`` (yaw in radians) of each body's footprint
+centre at its bottom, and shapes are described by their local half-extents ``(N, 3)`` (shapes.py
+normalises every mesh so that its bounding box is centred on the footprint, bottom at z = 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def box_centres(pose: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Centres of the bodies' bounding boxes, ``(N, 3)``."""
+    centres = pose[:, :3].copy()
+    centres[:, 2] += half[:, 2]
+    return centres
+
+
+def unit_samples(count: int) -> np.ndarray:
+    """Deterministic sample points in the unit box ``[-1, 1]^3``: centre, face centres, corners,
+    then interior points of a Halton sequence, ``(count, 3)``.
+
+    >>> unit_samples(3).tolist()
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]
+    """
+    fixed = [(0.0, 0.0, 0.0)]
+    for axis in range(3):
+        for sign in (1.0, -1.0):
+            point = [0.0, 0.0, 0.0]
+            point[axis] = sign
+            fixed.append(tuple(point))
+    fixed += [(sx, sy, sz) for sx in (1.0, -1.0) for sy in (1.0, -1.0) for sz in (1.0, -1.0)]
+    points = np.array(fixed[:count], dtype=float)
+    extra = count - len(points)
+    if extra > 0:
+        halton = np.array([[_halton(i + 1, base) for base in (2, 3, 5)] for i in range(extra)])
+        points = np.vstack([points, 2 * halton - 1])
+    return points
+
+
+def _halton(index: int, base: int) -> float:
+    result, fraction = 0.0, 1.0
+    while index > 0:
+        fraction /= base
+        result += fraction * (index % base)
+        index //= base
+    return result
+
+
+def sample_points(pose: np.ndarray, half: np.ndarray, unit: np.ndarray,
+                  shrink: float) -> np.ndarray:
+    """World sample points of each body's bounding box, ``(N, S, 3)``."""
+    local = unit[None, :, :] * (half[:, None, :] * shrink)
+    cos, sin = np.cos(pose[:, 3])[:, None], np.sin(pose[:, 3])[:, None]
+    world = np.empty_like(local)
+    world[..., 0] = cos * local[..., 0] - sin * local[..., 1]
+    world[..., 1] = sin * local[..., 0] + cos * local[..., 1]
+    world[..., 2] = local[..., 2]
+    return world + box_centres(pose, half)[:, None, :]
+
+
+def ray_box_entry(origins: np.ndarray, directions: np.ndarray, centres: np.ndarray,
+                  half: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Distance along each ray at which it enters its own oriented box (slab method), ``(R,)``.
+
+    0 when the origin is inside the box, ``inf`` when the ray misses it. Directions are unit.
+    """
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    rx, ry = origins[:, 0] - centres[:, 0], origins[:, 1] - centres[:, 1]
+    local_o = (cos * rx + sin * ry, cos * ry - sin * rx, origins[:, 2] - centres[:, 2])
+    dx, dy = directions[:, 0], directions[:, 1]
+    local_d = (cos * dx + sin * dy, cos * dy - sin * dx, directions[:, 2])
+    near = np.full(len(origins), -np.inf)
+    far = np.full(len(origins), np.inf)
+    for axis in range(3):
+        o, d, h = local_o[axis], local_d[axis], half[:, axis]
+        d = np.where(np.abs(d) < 1e-12, 1e-12, d)
+        t1, t2 = (-h - o) / d, (h - o) / d
+        np.maximum(near, np.minimum(t1, t2), out=near)
+        np.minimum(far, np.maximum(t1, t2), out=far)
+    miss = (near > far) | (far < 0)
+    return np.where(miss, np.inf, np.maximum(near, 0.0))
+
+
+def local_xy(points_xy: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Points ``(R, 2)`` expressed in each of the bodies' frames ``(C,)``: ``(R, C, 2)``."""
+    dx = points_xy[:, None, 0] - pose[None, :, 0]
+    dy = points_xy[:, None, 1] - pose[None, :, 1]
+    cos, sin = np.cos(pose[:, 3])[None, :], np.sin(pose[:, 3])[None, :]
+    return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy], axis=-1)
+
+
+def in_footprint(points_xy: np.ndarray, pose: np.ndarray, half: np.ndarray,
+                 round_: np.ndarray) -> np.ndarray:
+    """Whether each point lies over each body's footprint (rectangle or disc), ``(R, C)``."""
+    local = local_xy(points_xy, pose)
+    rect = (np.abs(local[..., 0]) <= half[None, :, 0]) & (np.abs(local[..., 1]) <= half[None, :, 1])
+    disc = (local[..., 0] ** 2 + local[..., 1] ** 2) <= half[None, :, 0] ** 2
+    return np.where(round_[None, :], disc, rect)
+
+
+def pose_transform(pose: np.ndarray) -> np.ndarray:
+    """The 4x4 homogeneous transform of one pose ``(4,)``."""
+    cos, sin = np.cos(pose[3]), np.sin(pose[3])
+    matrix = np.eye(4)
+    matrix[:2, :2] = [[cos, -sin], [sin, cos]]
+    matrix[:3, 3] = pose[:3]
+    return matrix

@@ -1,0 +1,210 @@
+"""First hits of many rays at once, on embree or on trimesh's pure-Python intersector.
+
+Line of sight needs the *distance* of the first hit and *what* was hit (LIBRARIES.md: trimesh's
+``intersects_any`` treats rays as infinite lines, true whenever anything lies anywhere along
+them). Each soup's ``intersects_first`` gives the first triangle; the distance comes from the
+triangle's plane, in float64 (embree works in float32); the face -> body map says what was hit.
+A *cold* soup holds everything and a small *hot* one what changed since (see `RayCaster`), so
+moving a cup rebuilds neither the walls nor the other objects.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+
+from reasoner.config import GeometryConfig
+from reasoner.errors import ReasonerError
+from reasoner.scene import TriangleSoup
+
+NO_HIT = -2
+"""Body id of a ray that hit nothing."""
+
+
+def embree_available() -> bool:
+    """Whether embreex can be imported (trimesh then uses Embree)."""
+    return importlib.util.find_spec("embreex") is not None
+
+
+def resolve_backend(config: GeometryConfig) -> str:
+    """The backend actually used: "embree" or "python".
+
+    Raises:
+        ReasonerError: embree was asked for but embreex is not installed.
+    """
+    if config.ray_backend == "python":
+        return "python"
+    if embree_available():
+        return "embree"
+    if config.ray_backend == "embree":
+        raise ReasonerError(
+            "GeometryConfig.ray_backend: 'embree' needs the embreex package "
+            "(pip install embreex), or use ray_backend='python'"
+        )
+    return "python"
+
+
+_PYTHON_CHUNK = 64
+"""Rays per call to trimesh's pure-Python intersector: it tests every triangle whose box meets a
+ray's box, so its memory grows with rays x triangles (24 GB for one update of 1000 objects in one
+call); chunks keep it to a few hundred MB."""
+
+
+class _Soup:
+    def __init__(self, soup: TriangleSoup, backend: str) -> None:
+        self.soup = soup
+        self.chunk = _PYTHON_CHUNK if backend == "python" else None
+        self.intersector = None
+        if soup.empty:
+            return
+        mesh = soup.to_trimesh()
+        if backend == "embree":
+            from trimesh.ray.ray_pyembree import RayMeshIntersector
+        else:
+            from trimesh.ray.ray_triangle import RayMeshIntersector
+        self.intersector = RayMeshIntersector(mesh)
+        corners = soup.vertices[soup.faces]
+        self.normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        self.offset = np.einsum("ij,ij->i", self.normal, corners[:, 0])
+
+    def first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        count = len(origins)
+        body = np.full(count, NO_HIT, dtype=int)
+        dist = np.full(count, np.inf)
+        if self.intersector is None or count == 0:
+            return body, dist
+        if self.chunk is None:
+            tri = np.asarray(self.intersector.intersects_first(origins, directions),
+                             dtype=np.int64)
+        else:
+            tri = np.concatenate([
+                np.asarray(self.intersector.intersects_first(origins[k:k + self.chunk],
+                                                             directions[k:k + self.chunk]),
+                           dtype=np.int64)
+                for k in range(0, count, self.chunk)])
+        hit = np.flatnonzero(tri >= 0)
+        faces = tri[hit]
+        normal = self.normal[faces]
+        denom = np.einsum("ij,ij->i", directions[hit], normal)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            along = (self.offset[faces] - np.einsum("ij,ij->i", origins[hit], normal)) / denom
+        along = np.where(np.isfinite(along), np.abs(along), 0.0)
+        body[hit] = self.soup.face_body[faces]
+        dist[hit] = along
+        return body, dist
+
+
+_STEP_PAST_M = 1e-3
+_MAX_PASSES = 16
+
+
+class RayCaster:
+    """Casts batches of rays into a *cold* soup (everything, rebuilt rarely) and a *hot* soup
+    (the bodies changed since the cold one was built, rebuilt when they change).
+
+    Building an embree scene costs about 0.6 us per triangle in embreex, so rebuilding everything
+    because one cup moved would dominate an update. Instead the moved body's old triangles stay
+    in the cold soup, marked stale: a ray whose first cold hit is stale is cast again from just
+    past that hit, until it hits something current or nothing; its new triangles are in the hot
+    soup; the nearer of the two hits wins.
+
+    Args:
+        config: chooses the backend (``ray_backend``).
+    """
+
+    def __init__(self, config: GeometryConfig) -> None:
+        self.backend = resolve_backend(config)
+        self._cold: _Soup | None = None
+        self._hot: _Soup | None = None
+        self._stale = np.zeros(0, dtype=bool)
+        self.rays_cast = 0
+        self.cold_builds = 0
+
+    @property
+    def has_cold(self) -> bool:
+        """Whether a cold soup was built."""
+        return self._cold is not None
+
+    def set_cold(self, soup: TriangleSoup, bodies: int) -> None:
+        """Replace the cold soup (every body and the structure); nothing is stale or hot."""
+        self._cold = _Soup(soup, self.backend)
+        self._hot = None
+        self._stale = np.zeros(bodies + 3, dtype=bool)  # index = body id + 3 (ids >= -3)
+        self.cold_builds += 1
+
+    def set_hot(self, soup: TriangleSoup, changed: np.ndarray) -> None:
+        """The current geometry of the bodies ``changed`` since the cold soup was built."""
+        self._hot = _Soup(soup, self.backend)
+        centres, radii = [], []
+        for body in np.unique(soup.face_body):
+            corners = soup.vertices[soup.faces[soup.face_body == body]].reshape(-1, 3)
+            low, high = corners.min(axis=0), corners.max(axis=0)
+            centres.append((low + high) / 2)
+            radii.append(np.linalg.norm(high - low) / 2 + 1e-6)
+        self._hot_centres = np.array(centres, dtype=float).reshape(-1, 3)
+        self._hot_radii = np.array(radii, dtype=float)
+        self._stale[:] = False
+        self._stale[np.asarray(changed, dtype=int) + 3] = True
+
+    def first_hits(self, origins: np.ndarray, directions: np.ndarray,
+                   limit: np.ndarray | None = None,
+                   segments: list[tuple[int, int]] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """Body hit first by each ray (``NO_HIT`` for none) and its distance, ``(R,)`` each.
+
+        ``directions`` must be unit vectors. With ``limit`` ``(R,)``, only what lies before it
+        matters to the caller (line of sight to a target): a ray is not followed past a stale
+        hit beyond its limit (reported as NO_HIT), nor cast into the hot soup when nothing of
+        it lies before the limit. ``segments`` are ``(start, stop)`` runs of rays sharing one
+        origin (a viewer's eye): they let the hot soup be culled per eye with one product.
+        """
+        body = np.full(len(origins), NO_HIT, dtype=int)
+        dist = np.full(len(origins), np.inf)
+        if limit is None:
+            limit = np.full(len(origins), np.inf)
+        self.rays_cast += len(origins)
+        if self._cold is not None:
+            body, dist = self._cold.first(origins, directions)
+            stale = self._stale[body + 3]
+            far = stale & (dist >= limit)
+            body[far], dist[far] = NO_HIT, np.inf
+            todo = np.flatnonzero(stale & ~far)
+            passes = 0
+            while len(todo) and passes < _MAX_PASSES:
+                start = dist[todo] + _STEP_PAST_M
+                b, d = self._cold.first(origins[todo] + directions[todo] * start[:, None],
+                                        directions[todo])
+                body[todo], dist[todo] = b, start + d
+                stale = self._stale[b + 3]
+                far = todo[stale & (dist[todo] >= limit[todo])]
+                body[far], dist[far] = NO_HIT, np.inf
+                todo = todo[stale & (dist[todo] < limit[todo])]
+                passes += 1
+            body[todo], dist[todo] = NO_HIT, np.inf
+        if self._hot is not None and len(self._hot_radii):
+            reach = np.minimum(dist, limit)
+            if segments is None:
+                segments = [(k, k + 1) for k in range(len(origins))]
+            near = np.concatenate([
+                start + np.flatnonzero(self._near_hot(origins[start], directions[start:stop],
+                                                      reach[start:stop]))
+                for start, stop in segments] or [np.zeros(0, dtype=int)])
+            b, d = self._hot.first(origins[near], directions[near])
+            nearer = d < dist[near]
+            body[near[nearer]], dist[near[nearer]] = b[nearer], d[nearer]
+        return body, dist
+
+    def _near_hot(self, eye: np.ndarray, directions: np.ndarray, reach: np.ndarray) -> np.ndarray:
+        """Which rays from ``eye`` pass within a hot body's bounding sphere before ``reach``."""
+        offset = self._hot_centres - eye
+        distance = np.linalg.norm(offset, axis=1)
+        inside = distance <= self._hot_radii
+        with np.errstate(divide="ignore", invalid="ignore"):
+            unit = offset / distance[:, None]
+            cos_cone = np.sqrt(np.clip(1.0 - (self._hot_radii / distance) ** 2, 0.0, 1.0))
+        along = directions @ offset.T  # (n, H) distance of closest approach along each ray
+        cosine = directions @ unit.T
+        ahead = along - self._hot_radii[None, :] <= reach[:, None]
+        near = ((cosine >= cos_cone[None, :]) & ahead) | inside[None, :]
+        return near.any(axis=1)

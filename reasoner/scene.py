@@ -1,0 +1,143 @@
+"""The triangle soups rays are cast into, built from the scene description.
+
+`SceneGeometry.soup` poses any subset of the bodies (optionally with the floors and generated
+walls) into one triangle soup with a face -> body map (body index, -1 for walls and floors), so a
+hit can be told apart from the target itself. The ray caster keeps a large *cold* soup of
+everything and a small *hot* soup of the bodies changed since (raycast.py). A closed container is
+a closed mesh and hides its content; an open one has no lid. Agents are not occluders (their
+bodies only matter for reach).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from reasoner.config import GeometryConfig
+from reasoner.spec import BodySpec, DoorSpec, RoomSpec
+from reasoner.walls import WallBox, generate_walls
+
+STRUCTURE = -1
+"""Body id of wall and floor faces."""
+
+
+@dataclass(frozen=True, eq=False)
+class TriangleSoup:
+    """World-frame triangles with the body each face belongs to."""
+
+    vertices: np.ndarray  # (V, 3)
+    faces: np.ndarray  # (F, 3) int
+    face_body: np.ndarray  # (F,) int
+
+    @property
+    def empty(self) -> bool:
+        """No triangles at all (a scene without objects)."""
+        return len(self.faces) == 0
+
+    def to_trimesh(self) -> trimesh.Trimesh:
+        """A trimesh view (no processing: face order must match ``face_body``)."""
+        return trimesh.Trimesh(self.vertices, self.faces, process=False)
+
+
+class _Group:
+    """Bodies whose local meshes are concatenated once and posed with one vectorised transform."""
+
+    def __init__(self, meshes: Sequence[trimesh.Trimesh], bodies: Sequence[int],
+                 fixed: TriangleSoup | None = None) -> None:
+        local = [np.asarray(m.vertices, dtype=float) for m in meshes]
+        counts = [len(v) for v in local]
+        offsets = np.concatenate([[0], np.cumsum(counts)])[:-1] if counts else np.zeros(0, int)
+        self.local = np.vstack(local) if local else np.zeros((0, 3))
+        self.vertex_body = np.repeat(np.asarray(bodies, dtype=int), counts)
+        faces = [np.asarray(m.faces, dtype=np.int64) + off
+                 for m, off in zip(meshes, offsets, strict=True)]
+        self.faces = np.vstack(faces) if faces else np.zeros((0, 3), dtype=np.int64)
+        self.face_body = np.repeat(np.asarray(bodies, dtype=int), [len(m.faces) for m in meshes])
+        self.fixed = fixed
+
+    def posed(self, pose: np.ndarray) -> TriangleSoup:
+        p = pose[self.vertex_body]
+        cos, sin = np.cos(p[:, 3]), np.sin(p[:, 3])
+        v = np.empty_like(self.local)
+        v[:, 0] = cos * self.local[:, 0] - sin * self.local[:, 1] + p[:, 0]
+        v[:, 1] = sin * self.local[:, 0] + cos * self.local[:, 1] + p[:, 1]
+        v[:, 2] = self.local[:, 2] + p[:, 2]
+        faces, face_body = self.faces, self.face_body
+        if self.fixed is not None and not self.fixed.empty:
+            faces = np.vstack([self.fixed.faces, faces + len(self.fixed.vertices)])
+            face_body = np.concatenate([self.fixed.face_body, face_body])
+            v = np.vstack([self.fixed.vertices, v])
+        return TriangleSoup(v, faces, face_body)
+
+
+class SceneGeometry:
+    """Builds triangle soups of the bodies (and walls, floors) from poses and container states.
+
+    Args:
+        rooms, doors, bodies: the scene description.
+        config: wall thickness, floor thickness, door height.
+    """
+
+    def __init__(self, rooms: Sequence[RoomSpec], doors: Sequence[DoorSpec],
+                 bodies: Sequence[BodySpec], config: GeometryConfig) -> None:
+        self.bodies = list(bodies)
+        self.walls: list[WallBox] = generate_walls(
+            rooms, doors, config.wall_thickness, config.door_height_m, config.wall_height_m
+        )
+        structure = [trimesh.creation.box(extents=w.size,
+                                          transform=trimesh.transformations.translation_matrix(
+                                              w.centre)) for w in self.walls]
+        for room in rooms:
+            size = (room.max_xy[0] - room.min_xy[0], room.max_xy[1] - room.min_xy[1],
+                    config.floor_thickness_m)
+            centre = (*room.centre, -config.floor_thickness_m / 2)
+            structure.append(trimesh.creation.box(
+                extents=size, transform=trimesh.transformations.translation_matrix(centre)))
+        merged = trimesh.util.concatenate(structure)
+        self.structure = TriangleSoup(
+            np.asarray(merged.vertices, dtype=float), np.asarray(merged.faces, dtype=np.int64),
+            np.full(len(merged.faces), STRUCTURE, dtype=int),
+        )
+        self._meshes: dict[tuple[int, bool], trimesh.Trimesh] = {}
+        self._everything: tuple[tuple[bool, ...], _Group] | None = None
+
+    def _mesh(self, i: int, open_: bool) -> trimesh.Trimesh:
+        key = (i, open_)
+        if key not in self._meshes:
+            self._meshes[key] = self.bodies[i].shape.local_mesh(open_top=open_)
+        return self._meshes[key]
+
+    def soup(self, members: Sequence[int], pose: np.ndarray, open_: np.ndarray,
+             structure: bool = False) -> TriangleSoup:
+        """The bodies ``members`` at their poses (with the walls and floors if ``structure``)."""
+        members = list(members)
+        state = tuple(bool(open_[i]) for i in members)
+        if structure and len(members) == len(self.bodies):
+            if self._everything is None or self._everything[0] != state:
+                meshes = [self._mesh(i, s) for i, s in zip(members, state, strict=True)]
+                self._everything = (state, _Group(meshes, members, self.structure))
+            return self._everything[1].posed(pose)
+        meshes = [self._mesh(i, s) for i, s in zip(members, state, strict=True)]
+        return _Group(meshes, members, self.structure if structure else None).posed(pose)
+
+    def triangle_count(self, i: int, open_: bool) -> int:
+        """Faces of body ``i``'s mesh (what rebuilding it costs)."""
+        return len(self._mesh(i, open_).faces)
+
+    def whole(self, pose: np.ndarray, open_: np.ndarray) -> trimesh.Scene:
+        """A trimesh Scene of everything (for rendering or export), one node per body."""
+        scene = trimesh.Scene()
+        scene.add_geometry(self.structure.to_trimesh(), node_name="structure",
+                           geom_name="structure")
+        for i, body in enumerate(self.bodies):
+            mesh = self._mesh(i, bool(open_[i])).copy()
+            cos, sin = np.cos(pose[i, 3]), np.sin(pose[i, 3])
+            matrix = np.eye(4)
+            matrix[:2, :2] = [[cos, -sin], [sin, cos]]
+            matrix[:3, 3] = pose[i, :3]
+            mesh.apply_transform(matrix)
+            scene.add_geometry(mesh, node_name=body.name, geom_name=body.name)
+        return scene

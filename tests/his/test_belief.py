@@ -1,0 +1,166 @@
+"""The HIS belief update: splitting, observation, pruning and merging."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from dialogue_world import flat_world
+
+from his.acts import DialogueAct, Hypothesis, Item, NBest
+from his.belief import BeliefState
+from his.config import DialogueConfig
+from his.matching import Matcher
+from his.taskmodel import TaskModel
+
+
+@pytest.fixture(scope="module")
+def kb():
+    return flat_world()
+
+
+def belief_for(kb, **config) -> BeliefState:
+    model = TaskModel.from_kb(kb, kb.domain)
+    return BeliefState(model, Matcher(kb, model, "ALICE"), DialogueConfig(**config))
+
+
+def total(belief: BeliefState) -> float:
+    return sum(b for _, b in belief.partitions())
+
+
+FB_REQUEST = NBest.of("inform(task=BringTask,type=Book,isOn=BEDSIDE_TABLE)")
+
+
+def test_the_first_request_makes_its_partition_the_top_one(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(FB_REQUEST, DialogueAct("hello"))
+    top, b = belief.partitions()[0]
+    assert str(top) == "isOn=BEDSIDE_TABLE & task=BringTask & type=Book"
+    assert b > 0.9
+    assert total(belief) == pytest.approx(1.0)
+    act, history, _ = belief.best_hypothesis(top)
+    assert act.type == "inform"
+    assert history.state("type") == "user-informed"
+
+
+def test_splitting_adds_no_information(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(NBest.of("inform(type=Book)"), None)
+    before = dict(belief.partitions())
+    belief._split_all("hasColor", "red")
+    after = dict(belief.partitions())
+    for partition, b in before.items():
+        children = partition.split("hasColor", "red")
+        if children is None:
+            assert after[partition] == pytest.approx(b)
+        else:
+            assert after[children[0]] + after[children[1]] == pytest.approx(b)
+
+
+def test_the_prior_follows_the_robots_objects(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(NBest.of("inform(type=Book)"), None)
+    book = belief.partitions()[0][0]
+    red, not_red = book.split("hasColor", "red")
+    # one red book out of four: about a quarter of the mass, plus the uniform part
+    ratio = belief.prior.split_ratio(red, not_red, "hasColor")
+    assert 0.15 < ratio < 0.35
+
+
+def test_a_null_act_changes_no_partition_belief(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(FB_REQUEST, DialogueAct("hello"))
+    before = dict(belief.partitions())
+    belief.update(NBest(), DialogueAct("request", (Item("hasColor"),)))
+    after = dict(belief.partitions())
+    assert after == pytest.approx(before)
+
+
+def test_an_uncertain_reading_keeps_both_readings(kb) -> None:
+    belief = belief_for(kb)
+    nbest = NBest([
+        Hypothesis(DialogueAct.parse("inform(task=BringTask,type=Mug)"), 0.6),
+        Hypothesis(DialogueAct.parse("inform(task=BringTask,type=Ball)"), 0.4),
+    ])
+    belief.update(nbest, DialogueAct("hello"))
+    (first, b1), (second, b2) = belief.partitions()[:2]
+    assert first.value("type") == "Mug" and second.value("type") == "Ball"
+    assert b1 > b2 > 0.2
+
+
+def test_negating_an_offer_moves_the_belief_away_from_it(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(FB_REQUEST, DialogueAct("hello"))
+    offer = DialogueAct.parse("offer(object=RED_BOOK)")
+    belief.update(NBest.of("negate(hasColor=brown)"), offer)
+    top, _ = belief.partitions()[0]
+    assert top.relation("object", "RED_BOOK") == "no"
+    assert top.value("hasColor") == "brown"
+
+
+def test_affirming_an_offer_grounds_the_object(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(NBest.of("inform(task=BringTask,type=Mug,hasColor=blue)"), None)
+    belief.update(NBest.of("affirm()"), DialogueAct.parse("offer(object=BLUE_MUG)"))
+    top, b = belief.partitions()[0]
+    _, history, _ = belief.best_hypothesis(top)
+    assert top.value("object") == "BLUE_MUG" and b > 0.9
+    assert history.state("object") == "grounded"
+    assert history.status(top, "object") == "grounded"
+
+
+def test_a_user_deny_rules_values_out(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(NBest.of("inform(task=BringTask,type=Book)"), None)
+    belief.update(NBest.of("deny(hasColor=red)"), None)
+    top, _ = belief.partitions()[0]
+    assert top.relation("hasColor", "red") == "no"
+
+
+def test_accepting_a_deny_fixes_the_object_she_means(kb) -> None:
+    belief = belief_for(kb)
+    belief.update(FB_REQUEST, DialogueAct("hello"))
+    deny = DialogueAct.parse(
+        "deny(object=BROWN_BOOK,isOn!=BEDSIDE_TABLE,isOn=KITCHEN_TABLE,isIn=KITCHEN)"
+    )
+    assert belief.observation.accepts(DialogueAct.parse("affirm(task=BringTask)"), deny) == \
+        "BROWN_BOOK"
+    assert belief.observation.accepts(DialogueAct.parse("negate(hasColor=red)"), deny) is None
+    belief.update(NBest.of("affirm(task=BringTask)"), deny)
+    top, b = belief.partitions()[0]
+    assert top.value("object") == "BROWN_BOOK" and b > 0.9
+    # the location items of the deny are facts, not the user's goal: no split on them
+    assert top.relation("isOn", "KITCHEN_TABLE") == "no"  # she said bedside table
+
+
+def test_fifty_noisy_turns_stay_under_the_caps(kb) -> None:
+    config = {"max_partitions": 16, "max_hypotheses": 32}
+    belief = belief_for(kb, **config)
+    rng = np.random.default_rng(3)
+    model = belief.model
+    acts = ["inform", "negate", "affirm", "deny", "request", "null"]
+    system = [None, DialogueAct.parse("offer(object=RED_BOOK)"),
+              DialogueAct.parse("confirm(hasColor=blue,type=Mug)"),
+              DialogueAct.parse("select(hasColor=red,hasColor=blue)")]
+    slots = [s for s in model.slots.values() if s.values and s.kind != "object"]
+    for _ in range(50):
+        hyps = []
+        for _ in range(int(rng.integers(1, 6))):
+            items = []
+            for slot in rng.choice(len(slots), size=int(rng.integers(0, 4)), replace=False):
+                s = slots[int(slot)]
+                items.append(Item(s.name, str(rng.choice(s.values)), bool(rng.random() < 0.2)))
+            hyps.append(Hypothesis(DialogueAct(str(rng.choice(acts)), tuple(items)),
+                                   float(rng.random()) + 0.01))
+        belief.update(NBest(hyps), system[int(rng.integers(len(system)))])
+        assert belief.n_partitions <= config["max_partitions"]
+        assert belief.n_hypotheses <= config["max_hypotheses"]
+        assert total(belief) == pytest.approx(1.0)
+
+
+def test_merging_keeps_the_goal_space_covered(kb) -> None:
+    belief = belief_for(kb, max_partitions=2, max_hypotheses=4)
+    belief.update(FB_REQUEST, None)
+    partitions = [p for p, _ in belief.partitions()]
+    assert len(partitions) == 2
+    assert partitions[0].sibling() == partitions[1]  # a pair that covers its parent
+    assert total(belief) == pytest.approx(1.0)
