@@ -95,6 +95,53 @@ class _Soup:
         return body, dist
 
 
+_DIRECT_PAIRS = 200_000
+"""Up to this many ray x triangle pairs, a small soup is intersected directly in numpy."""
+
+
+class _HotSoup:
+    """The small soup of changed bodies. Building an embree scene for it at every change would
+    cost more than intersecting the few rays that come near it directly (Moller-Trumbore,
+    double-sided like embree, vectorised over rays x triangles); when many rays come near a
+    big hot soup, trimesh's intersector is built for it after all."""
+
+    def __init__(self, soup: TriangleSoup, backend: str) -> None:
+        self.soup = soup
+        self.backend = backend
+        corners = soup.vertices[soup.faces]
+        self.v0 = corners[:, 0]
+        self.e1 = corners[:, 1] - self.v0
+        self.e2 = corners[:, 2] - self.v0
+        self._indexed: _Soup | None = None
+
+    def first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        faces = len(self.v0)
+        if len(origins) * faces > _DIRECT_PAIRS:
+            if self._indexed is None:
+                self._indexed = _Soup(self.soup, self.backend)
+            return self._indexed.first(origins, directions)
+        body = np.full(len(origins), NO_HIT, dtype=int)
+        dist = np.full(len(origins), np.inf)
+        if len(origins) == 0 or faces == 0:
+            return body, dist
+        p = np.cross(directions[:, None, :], self.e2[None, :, :])
+        det = np.einsum("rfk,fk->rf", p, self.e1)
+        ok = np.abs(det) > 1e-12
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        s = origins[:, None, :] - self.v0[None, :, :]
+        u = np.einsum("rfk,rfk->rf", s, p) * inv
+        q = np.cross(s, self.e1[None, :, :])
+        v = np.einsum("rk,rfk->rf", directions, q) * inv
+        t = np.einsum("fk,rfk->rf", self.e2, q) * inv
+        hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-9)
+        t = np.where(hit, t, np.inf)
+        nearest = t.argmin(axis=1)
+        found = np.isfinite(t[np.arange(len(origins)), nearest])
+        body[found] = self.soup.face_body[nearest[found]]
+        dist[found] = t[np.arange(len(origins)), nearest][found]
+        return body, dist
+
+
 _STEP_PAST_M = 1e-3
 _MAX_PASSES = 16
 
@@ -116,7 +163,7 @@ class RayCaster:
     def __init__(self, config: GeometryConfig) -> None:
         self.backend = resolve_backend(config)
         self._cold: _Soup | None = None
-        self._hot: _Soup | None = None
+        self._hot: _HotSoup | None = None
         self._stale = np.zeros(0, dtype=bool)
         self.rays_cast = 0
         self.cold_builds = 0
@@ -135,7 +182,7 @@ class RayCaster:
 
     def set_hot(self, soup: TriangleSoup, changed: np.ndarray) -> None:
         """The current geometry of the bodies ``changed`` since the cold soup was built."""
-        self._hot = _Soup(soup, self.backend)
+        self._hot = _HotSoup(soup, self.backend)
         centres, radii = [], []
         for body in np.unique(soup.face_body):
             corners = soup.vertices[soup.faces[soup.face_body == body]].reshape(-1, 3)

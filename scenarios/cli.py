@@ -84,10 +84,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from scenarios.validate import validate_file
 
     problems = validate_file(args.file)
-    errors = [p for p in problems if getattr(p, "severity", "error") == "error"]
+    errors = [p for p in problems if getattr(p, "is_error", True)]
     if args.json:
-        _print_json([{"severity": getattr(p, "severity", "error"), "message": str(p)}
-                     for p in problems])
+        _print_json([{"severity": "error" if getattr(p, "is_error", True) else "warning",
+                      "message": str(p)} for p in problems])
     else:
         for problem in problems:
             print(problem)

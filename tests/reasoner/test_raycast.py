@@ -1,0 +1,37 @@
+"""The ray caster's pieces agree with each other: direct numpy intersection vs trimesh's."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from reasoner import GeometryConfig
+from reasoner.raycast import RayCaster, _HotSoup, _Soup
+from reasoner.scene import TriangleSoup
+
+
+def boxes_soup(rng: np.random.Generator, count: int) -> TriangleSoup:
+    meshes, bodies = [], []
+    for i in range(count):
+        box = trimesh.creation.box(extents=rng.uniform(0.1, 0.6, 3))
+        box.apply_translation(rng.uniform(0, 5, 3))
+        meshes.append(box)
+        bodies += [i] * len(box.faces)
+    mesh = trimesh.util.concatenate(meshes)
+    return TriangleSoup(np.asarray(mesh.vertices), np.asarray(mesh.faces), np.array(bodies))
+
+
+def test_direct_intersection_matches_trimesh():
+    rng = np.random.default_rng(2)
+    soup = boxes_soup(rng, 12)
+    origins = np.tile([2.5, 2.5, 6.0], (300, 1)) + rng.normal(0, 0.5, (300, 3))
+    aims = soup.vertices[soup.faces[rng.integers(len(soup.faces), size=300)]].mean(axis=1)
+    directions = aims + rng.normal(0, 0.05, (300, 3)) - origins
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    backend = RayCaster(GeometryConfig()).backend
+    direct_body, direct_dist = _HotSoup(soup, backend).first(origins, directions)
+    body, dist = _Soup(soup, backend).first(origins, directions)
+    assert (direct_body == body).mean() > 0.99  # grazing edge hits may differ
+    same = (direct_body == body) & np.isfinite(dist)
+    assert same.sum() > 200
+    assert np.allclose(direct_dist[same], dist[same], atol=1e-4)
