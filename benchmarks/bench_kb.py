@@ -3,11 +3,13 @@
 Prints one JSON line per case::
 
     {"name": "divergence", "store": "oxigraph", "objects": 1000, "humans": 5,
-     "median_s": ..., "p90_s": ..., "runs": ...}
+     "median_s": ..., "p90_s": ..., "cpu_median_s": ..., "runs": ...}
 
-then one final line with the speed-ups and the acceptance checks (divergence for 1000 objects
-x 5 humans under 10 ms median on the default store; at least 20x faster than rdflib memory at
-500 objects).
+(``cpu_median_s``: the process's CPU time, less sensitive than the wall time to other work on
+a shared machine), then one final line with the speed-ups and the acceptance checks
+(divergence for 1000 objects x 5 humans under 10 ms median on the default store, for the
+incremental and the fresh query separately; at least 20x faster than rdflib memory at 500
+objects).
 
 The data are synthetic and built through the public API only: a generated `Domain` (object
 types, tables, rooms, colours), the robot's facts (each object on a table, in a room, next to
@@ -19,7 +21,8 @@ Cases:
   robot moved one object since the last call (untimed), the KB re-asks about what changed;
 - ``divergence_one``: the same for one human;
 - ``divergence_full``: ``divergences(fresh=True)``: the whole cross-graph query from scratch
-  (the first call, or after an import);
+  (the first call, or after an import): on Oxigraph the digest plan of `kb.divergence`, on
+  rdflib the comparison of every fact;
 - ``match``: "the <colour> <type> on <table>" in a human's view (individual landmark);
 - ``match_class``: "the <colour> <type> on a table" (class landmark);
 - ``match_subclass_path``: the same as ``match`` by hand with ``rdfs:subClassOf*`` instead
@@ -158,17 +161,19 @@ def timed(
         if setup is not None:
             setup(-1)
         fn()
-    times = []
+    times, cpu = [], []
     for i in range(runs):
         if setup is not None:
             setup(i)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn()
+        cpu.append(time.process_time() - start_cpu)
         times.append(time.perf_counter() - start)
     times.sort()
     return {
         "median_s": statistics.median(times),
         "p90_s": times[min(len(times) - 1, int(0.9 * len(times)))],
+        "cpu_median_s": statistics.median(cpu),
         "runs": runs,
     }
 
@@ -276,10 +281,11 @@ def summary(rows: list[dict]) -> dict:
             speedups[f"{name}@{objects}x{humans}"] = round(
                 medians[(name, "memory", objects, humans)] / median, 1
             )
+    cpu = {(r["name"], r["store"], r["objects"], r["humans"]): r["cpu_median_s"] for r in rows}
     default = KBConfig().store
     turn = medians.get(("divergence", default, 1000, 5))
     full = medians.get(("divergence_full", default, 1000, 5))
-    at500 = [speedups.get(f"divergence_full@500x{h}") for h in (1, 5)]
+    full_at500 = [speedups.get(f"divergence_full@500x{h}") for h in (1, 5)]
     return {
         "name": "summary",
         "default_store": default,
@@ -287,7 +293,11 @@ def summary(rows: list[dict]) -> dict:
         "divergence_1000x5_median_s": turn,
         "divergence_1000x5_under_10ms": turn is not None and turn < 0.010,
         "divergence_full_1000x5_median_s": full,
-        "divergence_full_500_speedup_at_least_20x": all(s is not None and s >= 20 for s in at500),
+        "divergence_full_1000x5_cpu_median_s": cpu.get(("divergence_full", default, 1000, 5)),
+        "divergence_full_1000x5_under_10ms": full is not None and full < 0.010,
+        "divergence_full_500_speedup_at_least_20x": all(
+            s is not None and s >= 20 for s in full_at500
+        ),
     }
 
 

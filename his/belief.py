@@ -50,19 +50,22 @@ from __future__ import annotations
 import heapq
 import itertools
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from his import history as hist
 from his.acts import DialogueAct, NBest
 from his.config import DialogueConfig
 from his.history import History
 from his.matching import Matcher
-from his.partitions import Partition, root
+from his.partitions import Partition, SortKey, root
 from his.taskmodel import DESTINATION, OBJECT, TASK, TaskModel
 
-Key = tuple[Partition, int, History]
-"""A hypothesis: its partition, its last user act (an index into the acts seen so far: acts
-hash slowly, and the same few readings recur in every hypothesis of a turn), its history."""
+_UNSEEN = object()
+
+Key = tuple[int, int, int]
+"""A hypothesis: its partition, its last user act, its history, each as an index into the
+belief's registry of those seen in this dialogue (partitions, acts and histories hash slowly,
+and the same few recur in every hypothesis of a turn)."""
 
 
 class GoalPrior:
@@ -84,31 +87,89 @@ class GoalPrior:
         self.belief_aware = belief_aware
         self._object_slots = tuple(s for s in model.slots.values()
                                    if s.kind in ("type", "attribute", "relation", "object"))
+        self._sizes = {name: (slot.size, slot.functional) for name, slot in model.slots.items()}
+        self._object_slot_sizes = tuple(
+            (s.name, *self._sizes[s.name]) for s in self._object_slots
+        )
+        self._slot_index = {s.name: i for i, s in enumerate(self._object_slots)}
+        self._kinds = {name: slot.kind for name, slot in model.slots.items()}
+        self._masses: dict[Partition, float] = {}
+        self._volumes: dict[Partition, tuple[tuple[float, ...], float]] = {}
+        self._generation = -1
+
+    def forget(self) -> None:
+        """Drop the cached masses (a new dialogue: its partitions are new ones)."""
+        self._masses = {}
+        self._volumes = {}
+
+    def _ontology_volume(self, partition: Partition) -> tuple[tuple[float, ...], float]:
+        """The uniform volume of each object slot, and their product (the ontology volume,
+        multiplied in slot order); a partition split from a known one differs from it in the
+        split slot's factor only."""
+        found = self._volumes.get(partition)
+        if found is not None:
+            return found
+        parent = partition.split_from
+        known = None if parent is None else self._volumes.get(parent)
+        if known is not None:
+            slot = partition.lineage[-1].slot
+            index = self._slot_index.get(slot)
+            if index is None:
+                self._volumes[partition] = known
+                return known
+            _, n, functional = self._object_slot_sizes[index]
+            factor = self._volume_of(partition, slot, n, functional)
+            factors = known[0]
+            factors = (*factors[:index], factor, *factors[index + 1:])
+        else:
+            volume_of = self._volume_of
+            factors = tuple(
+                volume_of(partition, name, n, functional)
+                for name, n, functional in self._object_slot_sizes
+            )
+        volume = 1.0
+        for factor in factors:
+            volume *= factor
+        found = self._volumes[partition] = (factors, volume)
+        return found
 
     def _volume(self, partition: Partition, slot_name: str) -> float:
-        slot = self.model.slots[slot_name]
-        n = slot.size
+        n, functional = self._sizes[slot_name]
+        return self._volume_of(partition, slot_name, n, functional)
+
+    @staticmethod
+    def _volume_of(partition: Partition, slot_name: str, n: int, functional: bool) -> float:
         pos, neg = partition.positive(slot_name), partition.excluded(slot_name)
-        if slot.functional:
+        if functional:
             if pos:
                 return 1.0 / n
             return max(0, n - len(neg)) / n
         return (1.0 / n) ** len(pos) * (1.0 - 1.0 / n) ** len(neg)
 
     def _object_mass(self, partition: Partition) -> float:
-        total = max(1, len(self.matcher.universe))
-        matching = self.matcher.candidates(partition)
+        """The prior mass of a partition's object description, cached until the matcher is
+        refreshed (it reads the KB's matches)."""
+        matcher = self.matcher
+        if self._generation != matcher.generation:
+            self._masses = {}
+            self._generation = matcher.generation
+        found = self._masses.get(partition)
+        if found is not None:
+            return found
+        total = max(1, len(matcher.universe))
         if self.belief_aware:  # she describes from her beliefs: what fits in either view
-            matching = matching | self.matcher.user_candidates(partition)
-        share = len(matching) / total
-        volume = 1.0
-        for slot in self._object_slots:
-            volume *= self._volume(partition, slot.name)
-        return (1.0 - self.smoothing) * share + self.smoothing * volume
+            matching = matcher.either_mask(partition)
+        else:
+            matching = matcher.mask(partition)
+        share = matching.bit_count() / total
+        volume = self._ontology_volume(partition)[1]
+        found = (1.0 - self.smoothing) * share + self.smoothing * volume
+        self._masses[partition] = found
+        return found
 
     def split_ratio(self, yes: Partition, no: Partition, slot: str) -> float:
         """The share of the parent's belief that goes to ``yes``."""
-        kind = self.model.slots[slot].kind
+        kind = self._kinds[slot]
         if kind in ("task", "destination"):
             w_yes, w_no = self._volume(yes, slot), self._volume(no, slot)
         else:
@@ -234,6 +295,14 @@ class BeliefState:
         model: the task model.
         matcher: the cached KB matcher (priors).
         config: caps, ε and smoothing.
+
+    Inside, a hypothesis is a key of three small ints: its partition, its last user act and
+    its history, each an index into this dialogue's registry of them (`Key`). A turn touches
+    every hypothesis several times (split, merge, observe, prune), and ints hash and compare
+    in C, where partitions and histories would call Python code each time. The partitions of
+    a dialogue are the nodes of one tree (`Partition.split` returns the same children each
+    time, `parent` and `sibling` the linked nodes), so each is one object, registered by
+    identity when it is split off; histories are registered by their content.
     """
 
     def __init__(self, model: TaskModel, matcher: Matcher, config: DialogueConfig) -> None:
@@ -249,14 +318,52 @@ class BeliefState:
         """Back to one hypothesis: any goal, no user act yet, an empty history."""
         self._acts: list[DialogueAct | None] = [None]
         self._act_ids: dict[DialogueAct, int] = {}
-        self._hyps: dict[Key, float] = {(root(self._functional), 0, History()): 1.0}
+        self._parts: list[Partition] = []
+        self._part_ids: dict[int, int] = {}  # id(partition) -> index; _parts keeps them alive
+        self._histories: list[History] = []
+        self._history_ids: dict[tuple[tuple[tuple[str, str], ...], frozenset[str]], int] = {}
+        self._children: dict[tuple[int, str, str], tuple[int, int] | None] = {}
+        self._hyps: dict[Key, float] = {
+            (self._part_id(root(self._functional)), 0, self._history_id(History())): 1.0
+        }
         self._ranking: list[tuple[Partition, float]] | None = None
+        self.prior.forget()
 
     def _act_id(self, act: DialogueAct) -> int:
         found = self._act_ids.get(act)
         if found is None:
             found = self._act_ids[act] = len(self._acts)
             self._acts.append(act)
+        return found
+
+    def _part_id(self, partition: Partition) -> int:
+        found = self._part_ids.get(id(partition))
+        if found is None:
+            found = self._part_ids[id(partition)] = len(self._parts)
+            self._parts.append(partition)
+        return found
+
+    def _find(self, partition: Partition) -> int | None:
+        """The index of a partition given by a caller (maybe an equal copy of the node)."""
+        found = self._part_ids.get(id(partition))
+        if found is None:
+            found = next((i for i, p in enumerate(self._parts) if p == partition), None)
+        return found
+
+    def _history_id(self, history: History) -> int:
+        return self._content_id(history.states, history.requested, history)
+
+    def _content_id(
+        self,
+        states: tuple[tuple[str, str], ...],
+        requested: frozenset[str],
+        history: History | None = None,
+    ) -> int:
+        key = (states, requested)
+        found = self._history_ids.get(key)
+        if found is None:
+            found = self._history_ids[key] = len(self._histories)
+            self._histories.append(history if history is not None else History(states, requested))
         return found
 
     # ------------------------------------------------------------------ reading
@@ -270,29 +377,40 @@ class BeliefState:
         """How many partitions the belief holds now."""
         return len({p for p, _, _ in self._hyps})
 
+    def _ranked(self) -> list[tuple[Key, float]]:
+        """The hypotheses best first: by belief, then partition key, then user act."""
+        parts = self._parts
+        return sorted(
+            self._hyps.items(), key=lambda kv: (-kv[1], SortKey(parts[kv[0][0]]), kv[0][1])
+        )
+
     def hypotheses(self) -> list[tuple[Partition, DialogueAct | None, History, float]]:
         """Every hypothesis with its belief, best first (deterministic order)."""
-        ranked = sorted(self._hyps.items(), key=lambda kv: (-kv[1], kv[0][0].key, kv[0][1]))
-        return [(p, self._acts[u], d, b) for (p, u, d), b in ranked]
+        parts, acts, histories = self._parts, self._acts, self._histories
+        return [(parts[p], acts[u], histories[d], b) for (p, u, d), b in self._ranked()]
 
     def partitions(self) -> list[tuple[Partition, float]]:
         """Partitions with their belief (summed over their hypotheses), best first."""
         if self._ranking is None:
-            mass: dict[Partition, float] = defaultdict(float)
+            mass: dict[int, float] = defaultdict(float)
             for (p, _, _), b in self._hyps.items():
                 mass[p] += b
-            self._ranking = sorted(mass.items(), key=lambda kv: (-kv[1], kv[0].key))
+            parts = self._parts
+            ranked = sorted(mass.items(), key=lambda kv: (-kv[1], SortKey(parts[kv[0]])))
+            self._ranking = [(parts[p], b) for p, b in ranked]
         return self._ranking
 
     def best_hypothesis(self, partition: Partition) -> tuple[DialogueAct | None, History, float]:
         """The most believed (last user act, history) of a partition."""
-        best: tuple[int, History, float] | None = None
-        for (p, u, d), b in self._hyps.items():
-            if p == partition and (best is None or b > best[2] or (b == best[2] and u < best[0])):
-                best = (u, d, b)
+        pid = self._find(partition)
+        best: tuple[int, int, float] | None = None
+        if pid is not None:
+            for (p, u, d), b in self._hyps.items():
+                if p == pid and (best is None or b > best[2] or (b == best[2] and u < best[0])):
+                    best = (u, d, b)
         if best is None:
             raise KeyError(partition)
-        return self._acts[best[0]], best[1], best[2]
+        return self._acts[best[0]], self._histories[best[1]], best[2]
 
     def marginal(self, slot: str, value: str) -> float:
         """The belief that the goal has ``slot=value``."""
@@ -308,27 +426,87 @@ class BeliefState:
             self._split_all(slot, value)
             if self.n_partitions > 2 * self.config.max_partitions:
                 self._merge_down(self.config.max_partitions)
-        grouped: dict[tuple[Partition, History], float] = defaultdict(float)
+        grouped: dict[tuple[int, int], float] = defaultdict(float)
         for (p, _, d), b in self._hyps.items():
             grouped[(p, d)] += b
         accepted = {act: self.observation.accepts(act, system_act) for act, _ in weighted}
         ids = {act: self._act_id(act) for act, _ in weighted}
+        acts = [act for act, _ in weighted]
+        confidences = [confidence for _, confidence in weighted]
+        uids = [ids[act] for act in acts]
+        acceptances = [accepted[act] for act in acts]
+        # a "no" to a deny moves the belief but grounds nothing
+        transitions = [
+            hist.Transition(act, system_act, accepted=thing is not None and act.type != "negate",
+                            object_slot=OBJECT, known_slot=self._slot_names)
+            for act, thing in zip(acts, acceptances, strict=True)
+        ]
+        # M(u, p, a_m) and the next history read the partition only through its relation to
+        # a few items (and its task): partitions that agree on those share both, so each is
+        # computed once per such signature (and per history), not per hypothesis.
+        relevant = self._relevant_items(system_act, acts, acceptances)
+        likelihood = self.observation.likelihood
+        parts, histories, content_id = self._parts, self._histories, self._content_id
+        signatures: dict[tuple[str | None, ...], int] = {}
+        of_partition: dict[int, int] = {}
+        likelihoods: list[list[float]] = []
+        relations: list[dict[tuple[str, str], str]] = []
+        successors: dict[tuple[int, int], list[int]] = {}
         new: dict[Key, float] = defaultdict(float)
         for (p, d), b in grouped.items():
-            for act, confidence in weighted:
-                m = self.observation.likelihood(act, p, system_act, accepted[act])
-                d2 = hist.update(  # a "no" to a deny moves the belief but grounds nothing
-                    d, p, act, system_act,
-                    accepted=accepted[act] is not None and act.type != "negate",
-                    object_slot=OBJECT, known_slot=self._slot_names,
-                )
-                new[(p, ids[act], d2)] += b * confidence * m
+            sid = of_partition.get(p)
+            if sid is None:
+                partition = parts[p]
+                related = [partition.relation(slot, value) for slot, value in relevant]
+                signature = (partition.value(TASK), *related)
+                sid = signatures.get(signature)
+                if sid is None:
+                    sid = signatures[signature] = len(likelihoods)
+                    likelihoods.append([
+                        likelihood(act, partition, system_act, thing)
+                        for act, thing in zip(acts, acceptances, strict=True)
+                    ])
+                    relations.append(dict(zip(relevant, related, strict=True)))
+                of_partition[p] = sid
+            nexts = successors.get((d, sid))
+            if nexts is None:
+                history, relation = histories[d], relations[sid]
+                nexts = successors[(d, sid)] = []
+                for t in transitions:
+                    after = t.content(history, relation)
+                    nexts.append(d if after is None else content_id(*after))
+            for uid, d2, confidence, m in zip(uids, nexts, confidences, likelihoods[sid],
+                                              strict=True):
+                new[(p, uid, d2)] += b * confidence * m
         norm = sum(new.values())
         if norm <= 0:  # cannot happen with epsilon > 0; keep the old belief rather than divide
             return
         self._hyps = {k: v / norm for k, v in new.items()}
         self._ranking = None
         self._prune()
+
+    def _relevant_items(
+        self,
+        system_act: DialogueAct | None,
+        acts: Sequence[DialogueAct],
+        accepted: Iterable[str | None],
+    ) -> tuple[tuple[str, str], ...]:
+        """Every (slot, value) whose relation to a partition `ObservationModel.likelihood` or
+        `his.history.Transition` reads this turn: the system act's proposals and
+        alternatives, the readings' values, the objects they accept."""
+        relevant: dict[tuple[str, str], None] = dict.fromkeys(
+            hist.proposed_items(system_act, OBJECT)
+        )
+        if system_act is not None:
+            relevant.update(dict.fromkeys(hist.alternatives(system_act)))
+        for act in acts:
+            for item in act.items:
+                if item.value is not None:
+                    relevant[(item.slot, item.value)] = None
+        for thing in accepted:
+            if thing is not None:
+                relevant[(OBJECT, thing)] = None
+        return tuple(relevant)
 
     def _split_items(
         self, system_act: DialogueAct | None, readings: Sequence[tuple[DialogueAct, float]]
@@ -343,38 +521,62 @@ class BeliefState:
                 weight[(slot, value)] = weight.get((slot, value), 0.0) + confidence
         return sorted(weight, key=lambda k: (-weight[k], k))
 
+    def _split(self, p: int, slot: str, value: str) -> tuple[int, int] | None:
+        """The ids of a partition's children on ``slot=value`` (None: it decides it)."""
+        key = (p, slot, value)
+        found = self._children.get(key, _UNSEEN)
+        if found is _UNSEEN:
+            children = self._parts[p].split(slot, value)
+            found = None if children is None else (
+                self._part_id(children[0]), self._part_id(children[1])
+            )
+            self._children[key] = found
+        return found  # type: ignore[return-value]
+
     def _split_all(self, slot: str, value: str) -> None:
         hyps: dict[Key, float] = {}
-        ratios: dict[Partition, tuple[Partition, Partition, float] | None] = {}
-        for (p, u, d), b in self._hyps.items():
-            if p not in ratios:
-                children = p.split(slot, value)
-                ratios[p] = None if children is None else (
-                    *children, self.prior.split_ratio(*children, slot)
-                )
-            entry = ratios[p]
+        ratios: dict[int, tuple[int, int, float, float] | None] = {}
+        split_ratio = self.prior.split_ratio
+        parts = self._parts
+        get = hyps.get
+        for key, b in self._hyps.items():
+            p = key[0]
+            entry = ratios.get(p, _UNSEEN)
+            if entry is _UNSEEN:
+                children = self._split(p, slot, value)
+                if children is None:
+                    entry = None
+                else:
+                    yes, no = children
+                    r = split_ratio(parts[yes], parts[no], slot)
+                    entry = (yes, no, r, 1.0 - r)
+                ratios[p] = entry
             if entry is None:
-                hyps[(p, u, d)] = hyps.get((p, u, d), 0.0) + b
+                hyps[key] = get(key, 0.0) + b
                 continue
-            yes, no, r = entry
-            hyps[(yes, u, d)] = hyps.get((yes, u, d), 0.0) + b * r
-            hyps[(no, u, d)] = hyps.get((no, u, d), 0.0) + b * (1.0 - r)
+            yes, no, r, not_r = entry  # type: ignore[misc]
+            _, u, d = key
+            k = (yes, u, d)
+            hyps[k] = get(k, 0.0) + b * r
+            k = (no, u, d)
+            hyps[k] = get(k, 0.0) + b * not_r
         self._hyps = hyps
         self._ranking = None
 
     # ------------------------------------------------------------------ bounds
     def _prune(self) -> None:
         self._merge_down(self.config.max_partitions)
-        ranked = sorted(self._hyps.items(), key=lambda kv: (-kv[1], kv[0][0].key, kv[0][1]))
-        best: dict[Partition, Key] = {}
+        ranked = self._ranked()
+        best: dict[int, Key] = {}
         for key, _ in ranked:
             best.setdefault(key[0], key)
         kept: dict[Key, float] = {key: 0.0 for key in best.values()}
         budget = self.config.max_hypotheses - len(kept)
+        floor = self.config.min_belief
         for key, b in ranked:
             if key in kept:  # the best hypothesis of its partition: always kept
                 kept[key] += b
-            elif budget > 0 and b >= self.config.min_belief:
+            elif budget > 0 and b >= floor:
                 kept[key] = b
                 budget -= 1
             else:  # folded into its partition's best hypothesis: no mass lost
@@ -389,52 +591,67 @@ class BeliefState:
         its parent mergeable with the parent's sibling), then applied to the hypotheses in
         one pass, so the cost is O(P log P) however many merges a turn needs.
         """
-        mass: dict[Partition, float] = defaultdict(float)
+        mass: dict[int, float] = defaultdict(float)
         for (p, _, _), b in self._hyps.items():
             mass[p] += b
         if len(mass) <= cap:
             return
-        heap: list[tuple[float, str, int, Partition, Partition]] = []
+        parts, part_id = self._parts, self._part_id
+        heap: list[tuple[float, SortKey, int, int, int]] = []
         counter = itertools.count()
 
-        def push(p: Partition) -> None:
-            sibling = p.sibling()
-            if sibling is None or sibling not in mass:
+        def push(p: int) -> None:
+            partition = parts[p]
+            sibling = partition.sibling()
+            if sibling is None:
                 return
-            yes, no = (p, sibling) if p.lineage[-1].positive else (sibling, p)
-            heapq.heappush(heap, (mass[yes] + mass[no], yes.key, next(counter), yes, no))
+            s = self._part_ids.get(id(sibling))
+            if s is None or s not in mass:
+                return
+            yes, no = (p, s) if partition.lineage[-1].positive else (s, p)
+            entry = (mass[yes] + mass[no], SortKey(parts[yes]), next(counter), yes, no)
+            heapq.heappush(heap, entry)
 
         for p in list(mass):
-            if p.lineage and p.lineage[-1].positive:
+            lineage = parts[p].lineage
+            if lineage and lineage[-1].positive:
                 push(p)
-        replaced: dict[Partition, Partition] = {}
+        replaced: dict[int, int] = {}
         while len(mass) > cap and heap:
             _, _, _, yes, no = heapq.heappop(heap)
             if yes not in mass or no not in mass:
                 continue
-            parent = yes.parent()
+            parent = parts[yes].parent()
             if parent is None:  # the root has no sibling: cannot happen
                 break
-            mass[parent] = mass.pop(yes) + mass.pop(no)
-            replaced[yes] = replaced[no] = parent
-            push(parent)
+            q = part_id(parent)
+            mass[q] = mass.pop(yes) + mass.pop(no)
+            replaced[yes] = replaced[no] = q
+            push(q)
         if not replaced:
             return
 
-        def final(p: Partition) -> Partition:
+        def final(p: int) -> int:
             while p in replaced:
                 p = replaced[p]
             return p
 
+        histories, history_id = self._histories, self._history_id
         hyps: dict[Key, float] = {}
-        for (p, u, d), b in self._hyps.items():
-            q = final(p)
-            if q is not p:
-                kept = set(q.constrained())
-                for slot, _ in d.states:
-                    if slot not in kept:
-                        d = d.without(slot)
-            key = (q, u, d)
+        finals: dict[int, tuple[int, frozenset[str]] | None] = {}
+        trimmed: dict[tuple[int, int], int] = {}
+        for key, b in self._hyps.items():
+            p, u, d = key
+            target = finals.get(p, _UNSEEN)
+            if target is _UNSEEN:
+                q = final(p)
+                target = finals[p] = None if q == p else (q, frozenset(parts[q].constrained()))
+            if target is not None:  # merged: its history forgets the slots it no longer has
+                q, kept = target  # type: ignore[misc]
+                d2 = trimmed.get((d, q))
+                if d2 is None:
+                    d2 = trimmed[(d, q)] = history_id(histories[d].keeping(kept))
+                key = (q, u, d2)
             hyps[key] = hyps.get(key, 0.0) + b
         self._hyps = hyps
         self._ranking = None

@@ -22,6 +22,7 @@ value is grounded depends on which reading of the user's turn was right.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from his.acts import DialogueAct
@@ -50,6 +51,19 @@ class History:
     states: tuple[tuple[str, str], ...] = ()
     requested: frozenset[str] = frozenset()
 
+    # Histories are keys of every hypothesis (hashed many times per turn): the hash is
+    # computed once. It is kept out of pickles, since string hashes differ between processes.
+    def __hash__(self) -> int:
+        try:
+            return self.__dict__["_hash"]
+        except KeyError:
+            h = hash((self.states, self.requested))
+            object.__setattr__(self, "_hash", h)
+            return h
+
+    def __reduce__(self) -> tuple[type, tuple[tuple[tuple[str, str], ...], frozenset[str]]]:
+        return (History, (self.states, self.requested))
+
     def state(self, slot: str) -> str:
         """The grounding state of a slot."""
         for name, state in self.states:
@@ -64,6 +78,14 @@ class History:
     def without(self, slot: str) -> History:
         """The history once a merge made the partition forget ``slot``."""
         return History(tuple(s for s in self.states if s[0] != slot), self.requested)
+
+    def keeping(self, slots: frozenset[str]) -> History:
+        """The history without the slots not in ``slots`` (itself when it has no other);
+        the same as `without` for each of them."""
+        states = tuple(s for s in self.states if s[0] in slots)
+        if len(states) == len(self.states):
+            return self
+        return History(states, self.requested)
 
     def status(self, partition: Partition, object_slot: str) -> str:
         """The h-status: ``requested`` (the user asked something not yet answered),
@@ -133,42 +155,99 @@ def update(
         object_slot: the name of the identity slot.
         known_slot: the slots of the task model (items of other slots are ignored).
     """
-    states = dict(history.states)
-    requested = set(history.requested)
-    if system_act is not None:
-        for slot, value in proposed_items(system_act, object_slot):
-            if partition.relation(slot, value) == "yes" and states.get(slot, INITIAL) == INITIAL:
-                states[slot] = SYSTEM_INFORMED
-        if system_act.type in INFORMING:
+    step = Transition(
+        user_act, system_act, accepted=accepted, object_slot=object_slot, known_slot=known_slot
+    )
+    return step.apply(history, {(s, v): partition.relation(s, v) for s, v in step.items})
+
+
+class Transition:
+    """`update` for one turn and one reading, prepared once for every hypothesis.
+
+    What a turn does to a history depends on the partition only through its relation
+    (``yes``/``no``/``open``) to a few items, `items`; `apply` takes those relations, so the
+    belief update computes them once per partition and shares the result among the
+    partitions (and histories) that agree on them.
+
+    Args: those of `update`, without the history and the partition.
+    """
+
+    __slots__ = ("items", "_proposals", "_informing", "_affirm", "_deny", "_accepted",
+                 "_requests", "_informs")
+
+    def __init__(
+        self,
+        user_act: DialogueAct,
+        system_act: DialogueAct | None,
+        *,
+        accepted: bool,
+        object_slot: str,
+        known_slot: frozenset[str],
+    ) -> None:
+        proposals = proposed_items(system_act, object_slot)
+        self._proposals = proposals
+        self._informing = system_act is not None and system_act.type in INFORMING
+        kind = user_act.type
+        self._affirm = kind == "affirm" and system_act is not None and system_act.type != "select"
+        self._deny = kind in ("negate", "reqalts") and system_act is not None and (
+            system_act.type in ("confirm", "confreq", "offer")
+        )
+        self._accepted = (
+            tuple(p for p in proposals if p[0] == object_slot) if accepted else ()
+        )
+        requests: list[str] = []
+        informs: list[tuple[str, str]] = []
+        for item in user_act.items:
+            if item.slot not in known_slot:
+                continue
+            if item.value is None:
+                if kind == "request":
+                    requests.append(item.slot)
+                continue
+            if not item.negated:
+                informs.append((item.slot, item.value))
+        self._requests = tuple(requests)
+        self._informs = tuple(informs)
+        self.items: tuple[tuple[str, str], ...] = tuple(dict.fromkeys((*proposals, *informs)))
+
+    def apply(self, history: History, relation: Mapping[tuple[str, str], str]) -> History:
+        """The next history, given the partition's relation to each of `items`."""
+        after = self.content(history, relation)
+        return history if after is None else History(*after)
+
+    def content(
+        self, history: History, relation: Mapping[tuple[str, str], str]
+    ) -> tuple[tuple[tuple[str, str], ...], frozenset[str]] | None:
+        """`apply` as the next history's ``(states, requested)``, or None when it is the same
+        history (the belief registers histories by content)."""
+        states = dict(history.states)
+        requested = set(history.requested)
+        for pair in self._proposals:
+            if relation[pair] == "yes" and states.get(pair[0], INITIAL) == INITIAL:
+                states[pair[0]] = SYSTEM_INFORMED
+        if self._informing:
             requested.clear()
-    kind = user_act.type
-    proposals = proposed_items(system_act, object_slot)
-    if kind == "affirm" and system_act is not None and system_act.type != "select":
-        for slot, value in proposals:
-            if partition.relation(slot, value) == "yes":
-                states[slot] = GROUNDED
-    elif kind in ("negate", "reqalts") and system_act is not None and (
-        system_act.type in ("confirm", "confreq", "offer")
-    ):
-        for slot, value in proposals:
-            if partition.relation(slot, value) == "no":
-                states[slot] = DENIED
-    if accepted:
-        for slot, value in proposals:
-            if slot == object_slot and partition.relation(slot, value) == "yes":
-                states[slot] = GROUNDED
-    for item in user_act.items:
-        if item.slot not in known_slot:
-            continue
-        if item.value is None:
-            if kind == "request":
-                requested.add(item.slot)
-            continue
-        if item.negated or partition.relation(item.slot, item.value) != "yes":
-            continue
-        current = states.get(item.slot, INITIAL)
-        if current in (USER_INFORMED, SYSTEM_INFORMED, GROUNDED):
-            states[item.slot] = GROUNDED
-        else:
-            states[item.slot] = USER_INFORMED
-    return History(tuple(sorted(states.items())), frozenset(requested))
+        if self._affirm:
+            for pair in self._proposals:
+                if relation[pair] == "yes":
+                    states[pair[0]] = GROUNDED
+        elif self._deny:
+            for pair in self._proposals:
+                if relation[pair] == "no":
+                    states[pair[0]] = DENIED
+        for pair in self._accepted:
+            if relation[pair] == "yes":
+                states[pair[0]] = GROUNDED
+        requested.update(self._requests)
+        for pair in self._informs:
+            if relation[pair] != "yes":
+                continue
+            current = states.get(pair[0], INITIAL)
+            if current in (USER_INFORMED, SYSTEM_INFORMED, GROUNDED):
+                states[pair[0]] = GROUNDED
+            else:
+                states[pair[0]] = USER_INFORMED
+        after = tuple(sorted(states.items()))
+        if after == history.states and requested == history.requested:
+            return None
+        return after, frozenset(requested)

@@ -23,6 +23,11 @@ the identity has superseded once the system named the object and the user accept
 is what lets "the book on my bedside table" end as BROWN_BOOK although the robot sees it on
 the kitchen table.
 
+Inside, object sets are bit masks over the sorted universe (an int per set, one bit per
+object): a turn builds the sets of a hundred new partitions, and an ``&`` of two ints is much
+cheaper than a new frozenset (nor does it feed the garbage collector). The public methods
+return frozensets, built once per distinct mask.
+
 Caches live as long as the knowledge base does not change. Between turns it changes only when
 the dialogue tells the user something (the manager then calls `refresh`) or when the world
 moves under a running dialogue (the caller calls `DialogueManager.refresh`).
@@ -30,10 +35,10 @@ moves under a running dialogue (the caller calls `DialogueManager.refresh`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 
-from his.partitions import Partition
+from his.partitions import Partition, Split
 from his.taskmodel import OBJECT, TYPE, TaskModel
 from kb import Description
 from ontology.domain import Kind
@@ -58,19 +63,37 @@ class Matcher:
         self._relations = frozenset(s.name for s in model.of_kind("relation"))
         self._attributes = frozenset(s.name for s in model.of_kind("attribute"))
         self._any = model.root_type
+        self._static_slots = frozenset((TYPE, *self._attributes))
+        self._filter_slots = (TYPE, *sorted(self._attributes))
+        self._sorted_relations = tuple(sorted(self._relations))
         self.queries = 0
+        self.generation = 0
         self.refresh()
 
     def refresh(self) -> None:
-        """Forget everything read from the dynamic graphs (the KB changed)."""
-        self._universe = frozenset(self.kb.individuals(Kind.MOVABLE))  # type: ignore[attr-defined]
-        self._relation_atoms: dict[tuple[str, str, str], frozenset[str]] = {}
-        self._candidates: dict[tuple[str, Partition], frozenset[str]] = {}
+        """Forget everything read from the dynamic graphs (the KB changed).
+
+        ``generation`` counts the refreshes, so that caches built on top of the matcher
+        (`his.belief.GoalPrior`) know when to forget theirs.
+        """
+        self.generation += 1
+        names = sorted(self.kb.individuals(Kind.MOVABLE))  # type: ignore[attr-defined]
+        self._universe = frozenset(names)
+        self._names = tuple(names)
+        self._bits = {name: 1 << i for i, name in enumerate(names)}
+        self._all = (1 << len(names)) - 1
+        self._sets: dict[int, frozenset[str]] = {}
+        self._relation_atoms: dict[tuple[str, str, str], int] = {}
+        # per partition: [robot's view, user's own view, user's effective view] (None: not
+        # computed yet); one record per partition keeps a turn's look-ups few
+        self._nodes: dict[Partition, list[int | None]] = {}
+        self._other_views: dict[str, dict[Partition, int]] = {}
         self._full: dict[tuple[str, Description], frozenset[str]] = {}
         self._facts: dict[str, dict[str, tuple[tuple[str, str], ...]]] = {}
         self._known: frozenset[str] | None = None
+        self._known_mask: int | None = None
         self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
-        self._static_atoms: dict[tuple[str, str], frozenset[str]] = {}
+        self._static_atoms: dict[tuple[str, str], int] = {}
 
     # ------------------------------------------------------------------ objects
     @property
@@ -118,26 +141,46 @@ class Matcher:
             self.queries += 1
         return self._known
 
+    # ------------------------------------------------------------------ masks
+    def _mask(self, things: Iterable[str]) -> int:
+        """The mask of the objects of the universe among ``things`` (others are ignored)."""
+        bits = self._bits
+        mask = 0
+        for thing in things:
+            mask |= bits.get(thing, 0)
+        return mask
+
+    def objects(self, mask: int) -> frozenset[str]:
+        """The objects of a mask (`mask`, `user_mask`), as a set built once per mask."""
+        found = self._sets.get(mask)
+        if found is None:
+            names = self._names
+            found = frozenset(names[i] for i in range(mask.bit_length()) if mask >> i & 1)
+            self._sets[mask] = found
+        return found
+
     # ------------------------------------------------------------------ atoms and candidates
-    def _atom(self, slot: str, value: str, view: str) -> frozenset[str]:
+    def _atom(self, slot: str, value: str, view: str) -> int:
         if slot in self._relations:
             key = (view, slot, value)
             found = self._relation_atoms.get(key)
             if found is None:
                 agent = None if view == ROBOT_VIEW else view
-                found = self._query(Description(type=self._any, relations=((slot, value),)), agent)
+                found = self._mask(
+                    self._query(Description(type=self._any, relations=((slot, value),)), agent)
+                )
                 self._relation_atoms[key] = found
             return found
         key2 = (slot, value)
         found = self._static_atoms.get(key2)
         if found is None:  # static knowledge: read from the KB's registry, no query needed
             if slot == TYPE:
-                found = frozenset(
-                    x for x in self._universe if self.model.is_subclass(self.static(x)[0], value)
+                found = self._mask(
+                    x for x in self._names if self.model.is_subclass(self.static(x)[0], value)
                 )
             else:
-                found = frozenset(
-                    x for x in self._universe if value in self.static(x)[1].get(slot, ())
+                found = self._mask(
+                    x for x in self._names if value in self.static(x)[1].get(slot, ())
                 )
             self._static_atoms[key2] = found
         return found
@@ -146,34 +189,95 @@ class Matcher:
         self.queries += 1
         return frozenset(self.kb.match(description, agent=agent)) & self._universe  # type: ignore[attr-defined]
 
-    def _static_filter(self, partition: Partition, things: frozenset[str]) -> frozenset[str]:
+    def _static_filter(self, partition: Partition, things: int) -> int:
         result = things
-        for slot in (TYPE, *sorted(self._attributes)):
+        for slot in self._filter_slots:
             for value in partition.positive(slot):
-                result = result & self._atom(slot, value, ROBOT_VIEW)
+                result &= self._atom(slot, value, ROBOT_VIEW)
             for value in partition.excluded(slot):
-                result = result - self._atom(slot, value, ROBOT_VIEW)
+                result &= ~self._atom(slot, value, ROBOT_VIEW)
         return result
+
+    def mask(self, partition: Partition, view: str = ROBOT_VIEW) -> int:
+        """`candidates` as a mask (bit i: the i-th object of the sorted universe).
+
+        The set is an intersection of atoms (and complements of atoms), so a partition split
+        from one whose set is known costs one operation: the atom of its last split.
+        """
+        if view == ROBOT_VIEW:
+            index = 0
+        elif view == self.user:
+            index = 1
+        else:
+            return self._other_mask(partition, view)
+        node = self._nodes.get(partition)
+        if node is None:
+            node = self._nodes[partition] = [None, None, None]
+        found = node[index]
+        if found is None:
+            found = node[index] = self._fill(partition, index, view)
+        return found
+
+    def _fill(self, partition: Partition, index: int, view: str) -> int:
+        parent = partition.split_from
+        if parent is not None:
+            parent_node = self._nodes.get(parent)
+            known = None if parent_node is None else parent_node[index]
+            if known is not None:
+                result = self._derived(partition, known, partition.lineage[-1], view)
+                if result is not None:
+                    return result
+        return self._scratch(partition, view)
+
+    def _other_mask(self, partition: Partition, view: str) -> int:
+        cache = self._other_views.setdefault(view, {})
+        found = cache.get(partition)
+        if found is None:
+            found = cache[partition] = self._scratch(partition, view)
+        return found
+
+    def either_mask(self, partition: Partition) -> int:
+        """``mask(partition) | user_mask(partition)``: what fits in either view."""
+        node = self._nodes.get(partition)
+        if node is None:
+            node = self._nodes[partition] = [None, None, None]
+        user = node[2]
+        if user is None:
+            user = self._user_mask(partition, node)
+        return node[0] | user  # type: ignore[operator]
+
+    def _derived(self, partition: Partition, parent: int, split: Split, view: str) -> int | None:
+        """`mask` of a partition from its parent's and its last split; None when a positive
+        identity makes it start afresh."""
+        slot, value, positive = split.slot, split.value, split.positive
+        if slot == OBJECT:
+            return None if positive else parent & ~self._bits.get(value, 0)
+        if slot in self._static_slots:
+            atom = self._atom(slot, value, ROBOT_VIEW)
+        elif slot in self._relations:
+            if partition.positive(OBJECT):  # the identity rule: location is not checked
+                return parent
+            atom = self._atom(slot, value, view)
+        else:  # the command (task, destination) does not select objects
+            return parent
+        return parent & atom if positive else parent & ~atom
+
+    def _scratch(self, partition: Partition, view: str) -> int:
+        identity = partition.positive(OBJECT)
+        if identity:
+            result = self._static_filter(partition, self._mask(identity))
+        else:
+            result = self._static_filter(partition, self._all)
+            for slot in self._sorted_relations:
+                for value in partition.positive(slot):
+                    result &= self._atom(slot, value, view)
+                for value in partition.excluded(slot):
+                    result &= ~self._atom(slot, value, view)
+        return result & ~self._mask(partition.excluded(OBJECT))
 
     def candidates(self, partition: Partition, view: str = ROBOT_VIEW) -> frozenset[str]:
         """The objects the partition's goals are about, in one view (atom algebra)."""
-        key = (view, partition)
-        found = self._candidates.get(key)
-        if found is not None:
-            return found
-        identity = partition.positive(OBJECT)
-        if identity:
-            result = self._static_filter(partition, frozenset(identity) & self._universe)
-        else:
-            result = self._static_filter(partition, self._universe)
-            for slot in sorted(self._relations):
-                for value in partition.positive(slot):
-                    result = result & self._atom(slot, value, view)
-                for value in partition.excluded(slot):
-                    result = result - self._atom(slot, value, view)
-        result = result - partition.excluded(OBJECT)
-        self._candidates[key] = result
-        return result
+        return self.objects(self.mask(partition, view))
 
     # ------------------------------------------------------------------ whole descriptions
     def description(self, partition: Partition) -> Description:
@@ -209,14 +313,18 @@ class Matcher:
         if found is None:
             found = self._query(description, None if view == ROBOT_VIEW else view)
             self._full[key] = found
+        atom = self._static_set
         for value in partition.excluded(TYPE):
-            found = found - self._atom(TYPE, value, ROBOT_VIEW)
+            found = found - atom(TYPE, value)
         for attribute in self._attributes:  # several positive values of a non-functional one
             for value in sorted(partition.positive(attribute))[1:]:
-                found = found & self._atom(attribute, value, ROBOT_VIEW)
+                found = found & atom(attribute, value)
         for value in sorted(partition.positive(TYPE))[1:]:
-            found = found & self._atom(TYPE, value, ROBOT_VIEW)
+            found = found & atom(TYPE, value)
         return found - partition.excluded(OBJECT)
+
+    def _static_set(self, slot: str, value: str) -> frozenset[str]:
+        return self.objects(self._atom(slot, value, ROBOT_VIEW))
 
     def _effective(
         self, partition: Partition, hers: frozenset[str], robot: frozenset[str]
@@ -230,12 +338,41 @@ class Matcher:
             return mine or unknown
         return mine | unknown
 
+    def user_mask(self, partition: Partition) -> int:
+        """`user_candidates` as a mask."""
+        node = self._nodes.get(partition)
+        if node is None:
+            node = self._nodes[partition] = [None, None, None]
+        found = node[2]
+        if found is None:
+            found = self._user_mask(partition, node)
+        return found
+
+    def _user_mask(self, partition: Partition, node: list[int | None]) -> int:
+        robot = node[0]
+        if robot is None:
+            robot = node[0] = self._fill(partition, 0, ROBOT_VIEW)
+        if partition.positive(OBJECT):
+            found = robot
+        else:
+            if self._known_mask is None:
+                self._known_mask = self._mask(self.known())
+            known = self._known_mask
+            hers = node[1]
+            if hers is None:
+                hers = node[1] = self._fill(partition, 1, self.user)
+            mine = hers & known
+            unknown = robot & ~known
+            if partition.has_positive(self._relations):
+                found = mine or unknown  # as in `_effective`
+            else:
+                found = mine | unknown
+        node[2] = found
+        return found
+
     def user_candidates(self, partition: Partition) -> frozenset[str]:
         """`candidates` in the user's effective view (see `user_view`), by atom algebra."""
-        robot = self.candidates(partition)
-        if partition.positive(OBJECT):
-            return robot
-        return self._effective(partition, self.candidates(partition, self.user), robot)
+        return self.objects(self.user_mask(partition))
 
     def user_view(self, partition: Partition) -> frozenset[str]:
         """What the partition picks in the user's *effective* view.

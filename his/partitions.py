@@ -15,11 +15,15 @@ without leaving part of the goal space uncovered (pruning by deletion would).
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Literal
 
 Relation = Literal["yes", "no", "open"]
+
+_EMPTY: frozenset[str] = frozenset()
+_ROOT_HASH = hash("his.partitions.root")
 
 
 @dataclass(frozen=True, order=True)
@@ -45,26 +49,73 @@ class Partition:
         lineage: the splits from the root, in order; ``()`` is the root partition.
         functional: slot name → whether the slot takes one value at most (the task model's);
             a functional slot with a positive value rules out every other value.
+
+    A partition links to the partitions it was split into, its parent and its sibling once
+    they were asked for, so that the tree a dialogue grows is built once: a split that comes
+    back after a merge returns the very same objects (and every cache keyed by them hits),
+    and the pruning walks the tree without building new partitions. The links are not part
+    of the identity (equality and hash are the lineage's) and are not pickled.
     """
 
-    __slots__ = ("lineage", "_functional", "_pos", "_neg", "_hash", "_key")
+    __slots__ = (
+        "lineage", "_functional", "_pos", "_neg", "_hash", "_key", "_sorted", "_children",
+        "_parent", "_sibling",
+    )
 
     def __init__(self, lineage: tuple[Split, ...] = (), functional: frozenset[str] = frozenset()):
         self.lineage = lineage
         self._functional = functional
         pos: dict[str, frozenset[str]] = {}
         neg: dict[str, frozenset[str]] = {}
+        h = _ROOT_HASH
         for split in lineage:
             target = pos if split.positive else neg
             target[split.slot] = target.get(split.slot, frozenset()) | {split.value}
+            h = hash((h, split.slot, split.value, split.positive))
         self._pos = pos
         self._neg = neg
-        self._hash = hash(lineage)
+        self._hash = h
         self._key: str | None = None
+        self._sorted: tuple[tuple[tuple[str, str, bool], str], ...] | None = None
+        self._children: dict[tuple[str, str], tuple[Partition, Partition]] | None = None
+        self._parent: Partition | None = None
+        self._sibling: Partition | None = None
+
+    def _child(self, split: Split) -> Partition:
+        """``self`` with one more split, built from this partition's constraints (not from
+        the whole lineage again)."""
+        child = Partition.__new__(Partition)
+        child.lineage = (*self.lineage, split)
+        child._functional = self._functional
+        pos, neg = self._pos, self._neg
+        if split.positive:
+            pos = dict(pos)
+            pos[split.slot] = pos.get(split.slot, frozenset()) | {split.value}
+        else:
+            neg = dict(neg)
+            neg[split.slot] = neg.get(split.slot, frozenset()) | {split.value}
+        child._pos = pos
+        child._neg = neg
+        child._hash = hash((self._hash, split.slot, split.value, split.positive))
+        child._key = None
+        child._sorted = None
+        child._children = None
+        child._parent = self
+        child._sibling = None
+        return child
+
+    def __reduce__(self) -> tuple[type, tuple[tuple[Split, ...], frozenset[str]]]:
+        return (Partition, (self.lineage, self._functional))
 
     # ------------------------------------------------------------------ identity
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Partition) and other.lineage == self.lineage
+        if self is other:
+            return True
+        return (
+            isinstance(other, Partition)
+            and other._hash == self._hash
+            and other.lineage == self.lineage
+        )
 
     def __hash__(self) -> int:
         return self._hash
@@ -73,23 +124,39 @@ class Partition:
         return f"Partition({self})"
 
     def __str__(self) -> str:
-        return " & ".join(str(s) for s in sorted(self.lineage)) or "any goal"
+        return self.key
 
     @property
     def key(self) -> str:
         """A stable sort key (the sorted constraints), for deterministic orders."""
         if self._key is None:
-            self._key = str(self)
+            self._key = " & ".join(text for _, text in self._sorted_splits()) or "any goal"
         return self._key
+
+    def _sorted_splits(self) -> tuple[tuple[tuple[str, str, bool], str], ...]:
+        """The splits in `Split` order, each with its text (a child inserts its last split
+        into its parent's, when the parent has them)."""
+        found = self._sorted
+        if found is None:
+            parent = self._parent
+            if parent is not None and parent._sorted is not None:
+                split = self.lineage[-1]
+                items = list(parent._sorted)
+                bisect.insort(items, ((split.slot, split.value, split.positive), str(split)))
+                found = tuple(items)
+            else:
+                found = tuple(sorted(((s.slot, s.value, s.positive), str(s)) for s in self.lineage))
+            self._sorted = found
+        return found
 
     # ------------------------------------------------------------------ constraints
     def positive(self, slot: str) -> frozenset[str]:
         """The values the goal has for ``slot``."""
-        return self._pos.get(slot, frozenset())
+        return self._pos.get(slot, _EMPTY)
 
     def excluded(self, slot: str) -> frozenset[str]:
         """The values the goal does not have for ``slot``."""
-        return self._neg.get(slot, frozenset())
+        return self._neg.get(slot, _EMPTY)
 
     def value(self, slot: str) -> str | None:
         """The value of a slot when the partition fixes one (the first in sorted order)."""
@@ -104,14 +171,20 @@ class Partition:
         """The slots with a positive value, sorted."""
         return tuple(sorted(self._pos))
 
+    def has_positive(self, slots: frozenset[str]) -> bool:
+        """Whether the partition gives a value to any of these slots."""
+        return not slots.isdisjoint(self._pos)
+
     def relation(self, slot: str, value: str) -> Relation:
         """Whether every goal of the partition has ``slot=value`` ("yes"), none has ("no"),
         or the partition does not say ("open": a split on it would cut it in two)."""
-        if value in self._pos.get(slot, ()):
+        pos = self._pos.get(slot)
+        if pos and value in pos:
             return "yes"
-        if value in self._neg.get(slot, ()):
+        neg = self._neg.get(slot)
+        if neg and value in neg:
             return "no"
-        if slot in self._functional and self._pos.get(slot):
+        if pos and slot in self._functional:
             return "no"
         return "open"
 
@@ -119,10 +192,19 @@ class Partition:
     def split(self, slot: str, value: str) -> tuple[Partition, Partition] | None:
         """The two children ``self ∧ slot=value`` and ``self ∧ slot≠value``, or None when the
         partition already decides the item."""
+        children = self._children
+        if children is not None:
+            found = children.get((slot, value))
+            if found is not None:
+                return found
         if self.relation(slot, value) != "open":
             return None
-        yes = Partition((*self.lineage, Split(slot, value, True)), self._functional)
-        no = Partition((*self.lineage, Split(slot, value, False)), self._functional)
+        yes = self._child(Split(slot, value, True))
+        no = self._child(Split(slot, value, False))
+        yes._sibling, no._sibling = no, yes
+        if children is None:
+            children = self._children = {}
+        children[(slot, value)] = (yes, no)
         return yes, no
 
     def dropping(self, slots: frozenset[str]) -> Partition:
@@ -137,20 +219,55 @@ class Partition:
 
     def sibling(self) -> Partition | None:
         """The partition split off together with this one (None for the root)."""
+        if self._sibling is not None:
+            return self._sibling
         if not self.lineage:
             return None
-        return Partition((*self.lineage[:-1], self.lineage[-1].flipped()), self._functional)
+        sibling = Partition((*self.lineage[:-1], self.lineage[-1].flipped()), self._functional)
+        self._sibling = sibling
+        return sibling
 
     def parent(self) -> Partition | None:
         """The partition this one was split from (None for the root)."""
+        if self._parent is not None:
+            return self._parent
         if not self.lineage:
             return None
-        return Partition(self.lineage[:-1], self._functional)
+        parent = Partition(self.lineage[:-1], self._functional)
+        self._parent = parent
+        return parent
+
+    @property
+    def split_from(self) -> Partition | None:
+        """The parent this partition is linked to (it was built by its `split`, or its
+        `parent` was asked for), else None; a cheap look-up that never builds a partition."""
+        return self._parent
 
     @property
     def last_slot(self) -> str | None:
         """The slot of the last split (the one a merge with the sibling forgets)."""
         return self.lineage[-1].slot if self.lineage else None
+
+
+class SortKey:
+    """Orders partitions as their `Partition.key` does, but computes the keys only when it
+    must compare two (in a tuple ``(belief, SortKey(p), ...)``, only on a tie of beliefs):
+    most partitions a turn creates are never in a tie, and their key is never needed."""
+
+    __slots__ = ("partition",)
+
+    def __init__(self, partition: Partition) -> None:
+        self.partition = partition
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SortKey):
+            return NotImplemented
+        return self.partition is other.partition or self.partition.key == other.partition.key
+
+    def __lt__(self, other: SortKey) -> bool:
+        return self.partition.key < other.partition.key
+
+    __hash__ = None  # type: ignore[assignment]
 
 
 def root(functional: frozenset[str]) -> Partition:

@@ -181,11 +181,11 @@ class Situation:
 def _goal_key(partition: Partition, matcher: Matcher, belief_aware: bool) -> Hashable:
     """Partitions with the same key are one goal for the robot: the same command about the
     same objects (in the robot's view, and in the user's when belief-aware)."""
-    robot = matcher.candidates(partition)
-    user = matcher.user_candidates(partition) if belief_aware else None
+    robot = matcher.mask(partition)  # the objects as masks: equal masks, equal sets
+    user = matcher.user_mask(partition) if belief_aware else None
     if not robot and not user:
         return ("partition", partition.key)
-    if user is not None and not user - robot:  # no divergence: the robot's objects decide
+    if user is not None and not user & ~robot:  # no divergence: the robot's objects decide
         user = None
     return (
         partition.positive(TASK), partition.excluded(TASK),

@@ -15,7 +15,10 @@ Design decisions (see each module for the why):
 - Writes are diffs against a mirror of the dynamic graphs: only changed triples are written
   (one transaction), unchanged beliefs record no provenance and notify nobody.
 - Divergences are kept per (human, subject) and refreshed by one SPARQL query over what
-  changed; ``divergences(fresh=True)`` runs the whole cross-graph query.
+  changed; ``divergences(fresh=True)`` runs the whole cross-graph query. Values of a
+  non-functional relation pair up by landmark kind (the kitchen vs the bedroom: one row).
+  Each subject also carries a ``bahis:spatialDigest`` of its compared facts in each graph,
+  written with them, so that Oxigraph compares facts only where the digests differ.
 - Default store: Oxigraph (``KBConfig(store="oxigraph")``), 100-300x faster than rdflib's
   memory store on the full divergence query (benchmarks/bench_kb.py).
 

@@ -20,13 +20,12 @@ from rdflib import Dataset, URIRef
 from kb.catalog import Catalog
 from kb.config import KBConfig
 from kb.divergence import (
-    BOUND_SCOPE,
     Divergence,
     DivergenceView,
-    Scope,
-    divergence_query,
-    graphs_scope,
-    pairs_scope,
+    digest_query,
+    landmark_category,
+    pair_values,
+    reference_query,
 )
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.export import check_format, read_into, write_atomically
@@ -46,14 +45,16 @@ from kb.queries import (
     user_prefixes,
 )
 from kb.records import BeliefChange, BeliefRecord, Fact
-from kb.stores import Backend, ClosedBackend, Quad, open_store
+from kb.stores import Backend, ClosedBackend, Quad, Row, open_store
 from kb.updates import (
+    DIGEST,
     WITHDRAWN,
     BeliefState,
     FactsInput,
     check_cause,
     check_step,
     resolve_facts,
+    with_digest,
     withdrawn,
 )
 from ontology.domain import Domain, Kind, Words
@@ -106,13 +107,17 @@ class KnowledgeBase:
         self._subscribers: list[Callable[[BeliefChange], None]] = []
         self._seq = 0
         self._match_cache: dict[tuple[Description, URIRef], str] = {}
-        self._divergence_cache: dict[tuple[URIRef, ...], str] = {}
-        self._divergence_view = DivergenceView(self._to_divergence)
+        self._categories: dict[str, Kind | None] = {}
+        self._divergence_cache: dict[tuple[str, ...], str] = {}
+        self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
         self._relation_by_iri = {str(r.iri): r for r in relations}
         self._supers = {r.iri: super_properties(domain.graph, r) for r in relations}
         self._spatial = frozenset(r.iri for r in relations if r.spatial)
         self._implied = frozenset(p for r in self._spatial for p in self._supers[r]) - self._spatial
+        # what a digest covers: the facts divergence compares, and the withdrawal markers
+        self._compared = self._spatial | {WITHDRAWN}
+        self._functional = frozenset(r.name for r in relations if r.spatial and r.functional)
         self._prefixes = user_prefixes(domain.namespace)
         try:
             if source is not None:
@@ -136,11 +141,34 @@ class KnowledgeBase:
         """Rebuilds the registry and the write-side mirror from the store's contents."""
         self._catalog.sync(self._backend.select)
         self._state.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
+        self._repair_digests()
         records = self._backend.select(last_record_query())
         self._seq = max((record_seq(r or "") for (r,) in records), default=0)
         self._match_cache.clear()
+        self._categories.clear()
         self._divergence_cache.clear()
         self._divergence_view.reset()
+
+    def _repair_digests(self) -> None:
+        """Writes the digest every subject should have where it is missing or stale.
+
+        A dataset this knowledge base wrote always has them right (the digest is written with
+        the facts); one written by hand or by another tool may not, and the Oxigraph
+        divergence plan trusts them (`kb.divergence`). One transaction, nothing when all agree.
+        """
+        diffs = []
+        for graph in self._state.graphs():
+            subjects = self._state.subjects(graph)
+            expected = {s: with_digest(pairs, self._compared) for s, pairs in subjects.items()}
+            diff = self._state.diff(graph, expected)
+            if diff.new:
+                diffs.append(diff)
+        if diffs:
+            self._backend.apply(
+                [q for d in diffs for q in d.removed], [q for d in diffs for q in d.added]
+            )
+            for diff in diffs:
+                self._state.commit(diff)
 
     @property
     def _names(self) -> Names:
@@ -266,8 +294,14 @@ class KnowledgeBase:
         with self._lock:
             entry, quads = self._catalog.declare_individual(name, cls, attributes, labels)
             self._backend.apply((), quads)
+            before = self._names.get(entry.name)
             self._names.add(entry)
             self._match_cache.clear()
+            self._categories.clear()
+            if before is not None and landmark_category(before.cls.kinds) != landmark_category(
+                entry.cls.kinds
+            ):
+                self._divergence_view.reset()  # a refined class may pair values differently
 
     def add_human(self, name: str, labels: str | Iterable[str] = ()) -> None:
         """Declares a human: typed ``oro:Human`` in the static graph, with her own graph.
@@ -287,6 +321,7 @@ class KnowledgeBase:
             self._backend.apply((), quads)
             self._names.add(entry)
             self._divergence_cache.clear()
+            self._categories.clear()
 
     @property
     def robot(self) -> str:
@@ -415,8 +450,16 @@ class KnowledgeBase:
         step: int,
         cause: str,
     ) -> tuple[list[str], list[BeliefChange]]:
-        """Applies one diff and its provenance records as one store transaction."""
-        diff = self._state.diff(graph, desired)
+        """Applies one diff and its provenance records as one store transaction.
+
+        Each subject's digest (`kb.updates.with_digest`) is part of its desired pairs, so it
+        changes exactly when the compared facts do, in the same transaction.
+        """
+        state, compared = self._state, self._compared
+        desired = {
+            s: with_digest(pairs, compared, state.pairs(graph, s)) for s, pairs in desired.items()
+        }
+        diff = state.diff(graph, desired)
         if not diff.new:
             return [], []
         records: list[Quad] = []
@@ -553,10 +596,13 @@ class KnowledgeBase:
         """Where a human's (or every human's) beliefs differ from the robot's facts.
 
         SPARQL across the graphs, for all humans at once, over every spatial relation of the
-        domain (semantics in `kb.divergence`). The answers are kept per (human, subject) and
-        only what changed since the last call is asked again (one query for all humans);
-        ``fresh=True`` recomputes everything from scratch. Sorted by agent, subject,
-        property.
+        domain (semantics in `kb.divergence`): the values one side has and the other lacks,
+        then one row with both values where they pair up (a functional relation; the one
+        room the robot knows and the one room she believes). The answers are kept per
+        (human, subject) and only what changed since the last call is asked again (one query
+        for all humans); ``fresh=True`` recomputes everything from scratch (on Oxigraph
+        through the subjects' digests, `kb.updates.with_digest`). Sorted by agent, subject,
+        property, values (None first).
         """
         with self._lock:
             if agent is None:
@@ -565,7 +611,7 @@ class KnowledgeBase:
                 humans = [self._names.resolve(agent, "human", agent=HUMAN)]
             if not humans:
                 return []
-            graphs = [agent_graph(h.name) for h in humans]
+            graphs = [str(agent_graph(h.name)) for h in humans]
             view = self._divergence_view
             if fresh:
                 full, pairs = graphs, []
@@ -575,38 +621,59 @@ class KnowledgeBase:
                 key = tuple(full)
                 query = self._divergence_cache.get(key)
                 if query is None:
-                    query = self._divergence_cache[key] = self._divergence_query(graphs_scope(full))
+                    every = len(full) == len(self._names.agents(HUMAN))
+                    query = self._divergence_cache[key] = self._divergence_query(full, every)
                 view.store_full(full, self._backend.select(query))
             if pairs:
                 view.store_pairs(pairs, self._select_pairs(pairs))
             return view.divergences(graphs)  # humans are sorted: the result is sorted
 
-    def _to_divergence(self, row: tuple[str | None, ...]) -> Divergence:
-        g, s, p, rv, av = row
+    def _to_divergences(self, graph: str, subject: str, rows: list[Row]) -> list[Divergence]:
+        """The sorted divergences of one (human graph, subject) from its set differences."""
         name_of = self._names.name_of
-        agent = (g or "")[len(AGENT_GRAPH_PREFIX) :]
-        return Divergence(agent, name_of(s), self._relation_name(p), name_of(rv), name_of(av))
+        relation = self._relation_name
+        return pair_values(
+            graph[len(AGENT_GRAPH_PREFIX) :],
+            name_of(subject) or "",
+            [(relation(p or ""), name_of(rv), name_of(av)) for _, _, p, rv, av in rows],
+            self._functional,
+            self._landmark_category,
+        )
 
-    def _select_pairs(self, pairs: list[tuple[URIRef, URIRef]]) -> list[tuple[str | None, ...]]:
+    def _landmark_category(self, name: str) -> Kind | None:
+        """The core category a landmark pairs by (cached: the query's rows repeat a few)."""
+        try:
+            return self._categories[name]
+        except KeyError:
+            entry = self._names.get(name)
+            kind = landmark_category(entry.cls.kinds) if entry is not None else None
+            self._categories[name] = kind
+            return kind
+
+    def _select_pairs(self, pairs: list[tuple[str, str]]) -> list[Row]:
         """Divergence rows of a few (human graph, subject) pairs, the way the store is fast:
         one query for all of them on Oxigraph; on rdflib one fixed query evaluated per pair
         (a new text would cost rdflib ~0.1 s to parse)."""
         if self._backend.hash_joins:
-            return self._backend.select(self._divergence_query(pairs_scope(pairs)))
+            return self._backend.select(digest_query(DIGEST, self._spatial_iris(), pairs=pairs))
         query = self._divergence_cache.get(())
         if query is None:
-            query = self._divergence_cache[()] = self._divergence_query(BOUND_SCOPE)
-        return self._backend.select_bound(query, [{"g": g, "s": s} for g, s in pairs])
+            query = self._divergence_cache[()] = reference_query(
+                self._spatial_iris(), [*self._spatial_iris(), WITHDRAWN]
+            )
+        bindings = [{"g": URIRef(g), "s": URIRef(s)} for g, s in pairs]
+        return self._backend.select_bound(query, bindings)
 
-    def _divergence_query(self, scope: Scope) -> str:
-        spatial = self._domain.spatial_relations
-        return divergence_query(
-            scope,
-            [r.iri for r in spatial if r.functional],
-            [r.iri for r in spatial if not r.functional],
-            [*self._spatial, WITHDRAWN],
-            hash_joins=self._backend.hash_joins,
+    def _divergence_query(self, graphs: list[str], every_human: bool) -> str:
+        """The full query over these humans' graphs, planned for the store (`kb.divergence`)."""
+        if self._backend.hash_joins:
+            return digest_query(DIGEST, self._spatial_iris(), graphs, every_human=every_human)
+        return reference_query(
+            self._spatial_iris(), [*self._spatial_iris(), WITHDRAWN], graphs=graphs
         )
+
+    def _spatial_iris(self) -> list[URIRef]:
+        return [r.iri for r in self._domain.spatial_relations]
 
     def match(self, description: Description, agent: str | None = None) -> list[str]:
         """Sorted names of the things matching ``description`` in ``agent``'s view.

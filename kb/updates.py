@@ -12,11 +12,18 @@ Semantics (spec/interfaces.md, DESIGN.md):
 - each fact is also written with its implied super-properties (``isOn`` -> ``oro:isAt``);
 - a withdrawal removes the human's spatial facts about the subject and keeps one marker
   ``<subject> bahis:withdrawnBelief <relation>`` per relation she had, so she still *holds a
-  belief* about it (that she does not know where it is), which divergence reports as null.
+  belief* about it (that she does not know where it is), which divergence reports as null;
+- every subject with compared facts (spatial facts, withdrawal markers) also gets one digest
+  triple ``<subject> bahis:spatialDigest <urn:bahis:digest:HEX>`` in the same graph, the hash
+  of exactly those facts (`with_digest`). It is bookkeeping for the divergence query, written
+  in the same transaction as the facts: in a human's graph it marks that she holds a belief
+  about the subject, and equal digests in her graph and the robot's mean "no divergence",
+  so the full query compares facts only where digests differ (`kb.divergence`).
 """
 
 from __future__ import annotations
 
+import hashlib
 import operator
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -32,6 +39,9 @@ from ontology.vocabulary import BAHIS
 Pair = tuple[URIRef, URIRef]
 """(predicate, object) of one stored triple of a subject."""
 WITHDRAWN = BAHIS.withdrawnBelief
+DIGEST = BAHIS.spatialDigest
+"""``<subject> bahis:spatialDigest <urn:bahis:digest:HEX>``: see `with_digest`."""
+DIGEST_PREFIX = "urn:bahis:digest:"
 
 FactsInput = Mapping[str, Iterable[tuple[str, str]] | Mapping[str, str]]
 """``{subject: [(relation, object), ...]}``, or ``{subject: {relation: object}}`` (the shape of
@@ -45,6 +55,35 @@ def withdrawn(
     markers = {(WITHDRAWN, p) for p, _ in current if p in spatial}
     kept = {(p, o) for p, o in current if p not in spatial and p not in implied}
     return frozenset(kept | markers)
+
+
+def with_digest(
+    pairs: Iterable[Pair], compared: frozenset[URIRef], current: frozenset[Pair] = frozenset()
+) -> frozenset[Pair]:
+    """``pairs`` with their digest: any old digest pair replaced by the hash of the compared
+    pairs (those whose predicate is in ``compared``), or none when there is nothing compared.
+
+    ``current`` (the stored pairs of the subject) is returned as it is when it holds exactly
+    ``pairs`` and a digest: on the perception path most subjects did not change, and need no
+    hashing.
+
+    The hash (BLAKE2b, 128 bits, of the sorted N-Triples-like lines ``<p> <o>``) depends only
+    on the compared facts, not on their history or the store, so the robot's graph and a
+    human's hold the same digest for a subject exactly when they agree on every compared fact
+    (a collision has probability 2^-128). The digest is an IRI, not a literal, so that the
+    mirror, the diffs and both stores handle it like any other object.
+    """
+    pairs = frozenset(pairs)
+    if len(current) == len(pairs) + 1:
+        extra = current - pairs
+        if len(extra) == 1 and next(iter(extra))[0] == DIGEST:
+            return current
+    kept = {pair for pair in pairs if pair[0] != DIGEST}
+    lines = sorted(f"<{p}> <{o}>" for p, o in kept if p in compared)
+    if lines:
+        digest = hashlib.blake2b("\n".join(lines).encode(), digest_size=16).hexdigest()
+        kept.add((DIGEST, URIRef(DIGEST_PREFIX + digest)))
+    return frozenset(kept)
 
 
 def check_step(step: object) -> int:
@@ -136,6 +175,10 @@ class BeliefState:
     def subjects(self, graph: URIRef) -> dict[URIRef, frozenset[Pair]]:
         """Every subject of a graph with its pairs (a copy)."""
         return dict(self._graphs.get(graph, {}))
+
+    def graphs(self) -> list[URIRef]:
+        """The graphs holding any subject."""
+        return list(self._graphs)
 
     def load(self, rows: Iterable[tuple[str, str, str, str]]) -> None:
         """Rebuilds the mirror from ``(graph, subject, predicate, object)`` rows of the store."""

@@ -42,6 +42,7 @@ class BAHIS(DefinedNamespace):
     MoveTask: URIRef
     # belief bookkeeping (written by the knowledge base)
     withdrawnBelief: URIRef
+    spatialDigest: URIRef
     BeliefRecord: URIRef
     BeliefOrigin: URIRef
     agent: URIRef

@@ -3,7 +3,8 @@
 `GeometricReasoner` builds a trimesh scene (rooms with generated walls and door gaps, furniture,
 containers, objects) and FCL objects from a `SceneSpec`, computes isOn / isIn / isNextTo from
 poses, visibility (view cone + line of sight, embree when available) and reachability, and writes
-the robot's facts and each human's perceived facts to the knowledge base.
+the robot's facts and each human's perceived facts to the knowledge base. `snapshot` and
+`restore` save and put back its whole state exactly and cheaply (a simulation's world reset).
 
 >>> from reasoner import GeometricReasoner, SceneSpec, RoomSpec, BodySpec, AgentSpec, Shape
 >>> scene = SceneSpec(
@@ -26,6 +27,7 @@ from reasoner.errors import ReasonerError
 from reasoner.raycast import embree_available
 from reasoner.reasoner import GeometricReasoner
 from reasoner.shapes import Shape
+from reasoner.snapshot import ReasonerSnapshot
 from reasoner.spec import AgentSpec, BodySpec, DoorSpec, RoomSpec, SceneSpec
 from reasoner.state import AgentPose, Pose, UpdateReport
 from reasoner.walls import WallBox
@@ -39,6 +41,7 @@ __all__ = [
     "GeometryConfig",
     "Pose",
     "ReasonerError",
+    "ReasonerSnapshot",
     "RoomSpec",
     "SceneSpec",
     "Shape",

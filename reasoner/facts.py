@@ -10,6 +10,7 @@ whose facts changed, which is what the knowledge base is written with (cheap upd
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,9 +24,22 @@ from reasoner.relations import (
     pick_support,
     support_matrix,
 )
+from reasoner.snapshot import frozen_copy
 
 Fact = tuple[str, str]
 """A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class FactState:
+    """A `FactModel`'s state, from `FactModel.snapshot` (read-only arrays, immutable sets)."""
+
+    support: np.ndarray
+    container: np.ndarray
+    room: np.ndarray
+    next_to: tuple[frozenset[int], ...]
+    facts: tuple[tuple[Fact, ...], ...]
+    started: bool
 
 
 class FactModel:
@@ -98,6 +112,22 @@ class FactModel:
                 self.facts[i] = facts
                 changed_subjects.add(i)
         return changed_subjects
+
+    def snapshot(self) -> FactState:
+        """Its whole state: the incremental refresh depends on the current support, container,
+        room and neighbour sets as much as on the poses, so all of them are kept."""
+        return FactState(frozen_copy(self.support), frozen_copy(self.container),
+                         frozen_copy(self.room), tuple(frozenset(s) for s in self.next_to),
+                         tuple(self.facts), self._started)
+
+    def restore(self, state: FactState) -> None:
+        """Back to a `snapshot` (arrays copied in place: callers may hold them)."""
+        np.copyto(self.support, state.support)
+        np.copyto(self.container, state.container)
+        np.copyto(self.room, state.room)
+        self.next_to = [set(s) for s in state.next_to]
+        self.facts = list(state.facts)
+        self._started = state.started
 
     def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
         layout = self.layout

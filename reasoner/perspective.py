@@ -10,13 +10,28 @@ she withdraws) are taken by the reasoner, which sees the true scene; this class 
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
-from reasoner.facts import FactModel
+from reasoner.facts import Fact, FactModel, FactState
 from reasoner.layout import Layout
+from reasoner.snapshot import frozen_copy
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class WorldState:
+    """A `BelievedWorld`'s state, from `BelievedWorld.snapshot`."""
+
+    pose: np.ndarray
+    present: np.ndarray
+    known_furniture: np.ndarray
+    model: FactState
+    written: Mapping[int, tuple[Fact, ...]]
+    changed: frozenset[int]
+    unwritten: frozenset[int]
 
 
 class BelievedWorld:
@@ -100,6 +115,25 @@ class BelievedWorld:
     def facts(self, i: int) -> tuple[tuple[str, str], ...]:
         """Her current facts about body ``i``."""
         return self.model.facts[i]
+
+    def snapshot(self) -> WorldState:
+        """Her whole believed world, with what was last written to her graph and what is still
+        to be refreshed or written: without those, the first update after a restore would
+        write (or skip) other subjects than the first time."""
+        return WorldState(frozen_copy(self.pose), frozen_copy(self.present),
+                          frozen_copy(self.known_furniture), self.model.snapshot(),
+                          dict(self.written), frozenset(self._changed),
+                          frozenset(self._unwritten))
+
+    def restore(self, state: WorldState) -> None:
+        """Back to a `snapshot`."""
+        np.copyto(self.pose, state.pose)
+        np.copyto(self.present, state.present)
+        np.copyto(self.known_furniture, state.known_furniture)
+        self.model.restore(state.model)
+        self.written = dict(state.written)
+        self._changed = set(state.changed)
+        self._unwritten = set(state.unwritten)
 
 
 def _apply_rigid(pose: np.ndarray, indices: list[int], old: np.ndarray, new: np.ndarray) -> None:

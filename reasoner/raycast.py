@@ -11,12 +11,14 @@ moving a cup rebuilds neither the walls nor the other objects.
 from __future__ import annotations
 
 import importlib.util
+from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
 from reasoner.scene import TriangleSoup
+from reasoner.snapshot import frozen_copy
 
 NO_HIT = -2
 """Body id of a ray that hit nothing."""
@@ -146,6 +148,20 @@ _STEP_PAST_M = 1e-3
 _MAX_PASSES = 16
 
 
+@dataclass(frozen=True, eq=False, repr=False)
+class CasterState:
+    """Which soups a `RayCaster` casts into, from `RayCaster.snapshot`. The soups themselves are
+    shared, not copied: once built they are only queried (their lazily built intersectors
+    give the same hits whoever builds them), and sharing them is what makes a restore cost
+    nothing in embree."""
+
+    cold: _Soup | None
+    hot: _HotSoup | None
+    stale: np.ndarray
+    hot_centres: np.ndarray
+    hot_radii: np.ndarray
+
+
 class RayCaster:
     """Casts batches of rays into a *cold* soup (everything, rebuilt rarely) and a *hot* soup
     (the bodies changed since the cold one was built, rebuilt when they change).
@@ -165,6 +181,8 @@ class RayCaster:
         self._cold: _Soup | None = None
         self._hot: _HotSoup | None = None
         self._stale = np.zeros(0, dtype=bool)
+        self._hot_centres = np.zeros((0, 3))
+        self._hot_radii = np.zeros(0)
         self.rays_cast = 0
         self.cold_builds = 0
 
@@ -172,6 +190,18 @@ class RayCaster:
     def has_cold(self) -> bool:
         """Whether a cold soup was built."""
         return self._cold is not None
+
+    def snapshot(self) -> CasterState:
+        """The soups in use (shared) and which cold bodies are stale; the counters of work done
+        (``rays_cast``, ``cold_builds``) are not state and keep counting."""
+        return CasterState(self._cold, self._hot, frozen_copy(self._stale), self._hot_centres,
+                           self._hot_radii)
+
+    def restore(self, state: CasterState) -> None:
+        """Back to a `snapshot`: cast into the same soups again (nothing is built)."""
+        self._cold, self._hot = state.cold, state.hot
+        self._stale = state.stale.copy()
+        self._hot_centres, self._hot_radii = state.hot_centres, state.hot_radii
 
     def set_cold(self, soup: TriangleSoup, bodies: int) -> None:
         """Replace the cold soup (every body and the structure); nothing is stale or hot."""
@@ -189,8 +219,9 @@ class RayCaster:
             low, high = corners.min(axis=0), corners.max(axis=0)
             centres.append((low + high) / 2)
             radii.append(np.linalg.norm(high - low) / 2 + 1e-6)
-        self._hot_centres = np.array(centres, dtype=float).reshape(-1, 3)
-        self._hot_radii = np.array(radii, dtype=float)
+        # read-only: snapshots share them (they are replaced, never changed)
+        self._hot_centres = frozen_copy(np.array(centres, dtype=float).reshape(-1, 3))
+        self._hot_radii = frozen_copy(np.array(radii, dtype=float))
         self._stale[:] = False
         self._stale[np.asarray(changed, dtype=int) + 3] = True
 

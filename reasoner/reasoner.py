@@ -16,6 +16,9 @@ change of the world the caller runs `update`, which
 All rays of an update (every viewer's targets and every checked believed place) go into one
 first-hit query; the walls and furniture are built once; nothing is recomputed for agents and
 bodies that did not move, and an update after which nothing changed returns at once.
+
+`snapshot` / `restore` save and put back the whole mutable state, incremental caches included,
+so that a restored reasoner replays exactly; reasoner/snapshot.py explains what is kept and why.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from __future__ import annotations
 import math
 import threading
 import time
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
@@ -41,6 +45,7 @@ from reasoner.perspective import BelievedWorld
 from reasoner.reach import ReachModel
 from reasoner.scene import SceneGeometry
 from reasoner.sight import Sight
+from reasoner.snapshot import AgentSnapshot, ReasonerSnapshot, frozen_arrays, frozen_copy, same_bits
 from reasoner.spec import SceneSpec
 from reasoner.state import AgentPose, Pose, UpdateReport
 from reasoner.visibility import NO_BODY, Targets
@@ -443,6 +448,101 @@ class GeometricReasoner:
             applied.setdefault(human, set()).add(i)
             self._belief_dirty.add(human)
         return applied
+
+    # ------------------------------------------------------------------ snapshot
+    def snapshot(self) -> ReasonerSnapshot:
+        """The reasoner's whole mutable state now, to come back to with `restore`.
+
+        Everything its future behaviour depends on is in it (reasoner/snapshot.py says why each
+        part is needed): true poses, open/closed, every agent's position and gaze, every human's
+        believed world (poses, withdrawn objects, known furniture, facts, what was last written
+        to her graph), the true facts, the written-facts cache of the robot's graph, every dirty
+        flag and pending change, the "told" queue, and the sight's incremental state with the ray
+        soups in use (shared, not copied). Costs a few array copies; builds nothing.
+
+        The knowledge base is not in it: restore it separately to the same moment.
+
+        Example:
+            >>> snap = r.snapshot()  # doctest: +SKIP
+            >>> r.place_on("MUG", "SHELF"); r.update(5, "moved")  # doctest: +SKIP
+            >>> r.restore(snap)  # as if the move had never happened  # doctest: +SKIP
+        """
+        with self._told_lock:
+            told = tuple(self._told)
+        return ReasonerSnapshot(
+            owner=weakref.ref(self),
+            pose=frozen_copy(self._pose),
+            open_=frozen_copy(self._open),
+            agents=tuple(AgentSnapshot(a.name, frozen_copy(a.xy), a.yaw, a.pitch, a.head)
+                         for a in self._agents.values()),
+            truth=self._truth.snapshot(),
+            truth_moved=None if self._truth_moved is None else frozenset(self._truth_moved),
+            sight=self._sight.snapshot(),
+            worlds={h: w.snapshot() for h, w in self._worlds.items()},
+            first_update=self._first_update,
+            direct_moves=frozenset(self._direct_moves),
+            seen_at_update=frozen_arrays(self._seen_at_update),
+            update_scene_changed=self._update_scene_changed,
+            update_view_dirty=frozenset(self._update_view_dirty),
+            belief_dirty=frozenset(self._belief_dirty),
+            robot_pending=frozenset(self._robot_pending),
+            robot_written=dict(self._robot_written),
+            told=told,
+            told_applied={h: frozenset(s) for h, s in self._told_applied.items()},
+        )
+
+    def restore(self, snapshot: ReasonerSnapshot) -> None:
+        """Put the reasoner back exactly as it was when ``snapshot`` was taken.
+
+        The same calls after a restore give the same update reports (``elapsed_s`` aside: it is
+        wall time) and the same knowledge-base writes as after the snapshot the first time,
+        provided the knowledge base is restored to that moment too (the reasoner writes only what
+        differs from what it last wrote). Restoring twice is the same as once, and a snapshot
+        can be restored any number of times (it is never changed).
+
+        Cheap, since a simulation resets the world before each dialogue (on the flat: about
+        0.04 ms when nothing moved, 0.1-0.2 ms after a dialogue, mostly FCL): arrays are copied
+        in place, the ray soups of the snapshot are used again as they are (no embree scene is
+        built), and the FCL reach model, which wraps external objects, is told only the bodies
+        and agents whose pose differs from the snapshot's.
+
+        Raises:
+            ReasonerError: ``snapshot`` is not a `ReasonerSnapshot` of this reasoner.
+        """
+        if not isinstance(snapshot, ReasonerSnapshot):
+            raise ReasonerError(f"restore: expected a ReasonerSnapshot from snapshot(), got "
+                                f"{type(snapshot).__name__}")
+        if snapshot.owner() is not self:
+            raise ReasonerError("restore: the snapshot was taken of another GeometricReasoner; "
+                                "a snapshot only restores the reasoner it was taken of")
+        moved = np.flatnonzero(~same_bits(self._pose, snapshot.pose))
+        np.copyto(self._pose, snapshot.pose)
+        np.copyto(self._open, snapshot.open_)
+        for i in moved.tolist():
+            self._reach.set_body_pose(i, self._pose[i])
+        for saved in snapshot.agents:
+            agent = self._agents[saved.name]
+            placed = agent.xy.tobytes() == saved.xy.tobytes() and agent.head == saved.head
+            agent.xy, agent.yaw, agent.pitch = saved.xy.copy(), saved.yaw, saved.pitch
+            agent.head = saved.head
+            if not placed:
+                self._reach.set_agent(agent.name, agent.xy, agent.head)
+        self._truth.restore(snapshot.truth)
+        self._truth_moved = None if snapshot.truth_moved is None else set(snapshot.truth_moved)
+        self._sight.restore(snapshot.sight)
+        for human, world in self._worlds.items():
+            world.restore(snapshot.worlds[human])
+        self._first_update = snapshot.first_update
+        self._direct_moves = set(snapshot.direct_moves)
+        self._seen_at_update = {h: v.copy() for h, v in snapshot.seen_at_update.items()}
+        self._update_scene_changed = snapshot.update_scene_changed
+        self._update_view_dirty = set(snapshot.update_view_dirty)
+        self._belief_dirty = set(snapshot.belief_dirty)
+        self._robot_pending = set(snapshot.robot_pending)
+        self._robot_written = dict(snapshot.robot_written)
+        self._told_applied = {h: set(s) for h, s in snapshot.told_applied.items()}
+        with self._told_lock:
+            self._told = list(snapshot.told)
 
     # ------------------------------------------------------------------ geometry refresh
     def _refresh_truth(self) -> None:

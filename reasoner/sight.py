@@ -12,7 +12,7 @@ refresh (the places humans believe objects to be) go into the same ray batch.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -21,10 +21,35 @@ from reasoner.config import GeometryConfig
 from reasoner.facts import FactModel
 from reasoner.geometry import box_centres, sample_points, unit_samples
 from reasoner.layout import Layout
-from reasoner.raycast import RayCaster
+from reasoner.raycast import CasterState, RayCaster
 from reasoner.reach import ReachModel
 from reasoner.scene import SceneGeometry
+from reasoner.snapshot import frozen_arrays, frozen_copy, live_arrays
 from reasoner.visibility import RayBatch, Targets
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SightState:
+    """A `Sight`'s bookkeeping, from `Sight.snapshot`."""
+
+    config: GeometryConfig
+    caster: RayCaster
+    caster_state: CasterState
+    samples: np.ndarray
+    visible: Mapping[str, np.ndarray]
+    reachable: Mapping[str, np.ndarray]
+    raw: Mapping[str, np.ndarray]
+    last_pose: np.ndarray
+    changed: frozenset[int]
+    hidden: np.ndarray
+    last_rays: int
+    stale_samples: frozenset[int]
+    hot: frozenset[int]
+    hot_dirty: bool
+    cold_triangles: int
+    scene_changed: bool
+    view_dirty: frozenset[str]
+    all_dirty: bool
 
 
 class Sight:
@@ -75,6 +100,41 @@ class Sight:
         self._hot.clear()
         self._hot_dirty = False
         return self.caster.backend
+
+    def snapshot(self) -> SightState:
+        """Everything `refresh` depends on besides its arguments: the results it updates
+        incrementally, what is dirty, and the ray caster with its soups (shared, see
+        `RayCaster.snapshot`). Restoring this instead of marking what moved since keeps the
+        next refresh exactly the one of the first time: the same rays, the same soups, the same
+        results (marking would recast more, through the hot soup's float64 path)."""
+        return SightState(
+            self.config, self.caster, self.caster.snapshot(), frozen_copy(self.samples),
+            frozen_arrays(self.visible), frozen_arrays(self.reachable), frozen_arrays(self._raw),
+            frozen_copy(self._last_pose), frozenset(self._changed), frozen_copy(self.hidden),
+            self.last_rays, frozenset(self._stale_samples), frozenset(self._hot),
+            self._hot_dirty, self._cold_triangles, self._scene_changed,
+            frozenset(self._view_dirty), self._all_dirty)
+
+    def restore(self, state: SightState) -> None:
+        """Back to a `snapshot` (also the ray backend in use then, see `set_backend`)."""
+        self.config = state.config
+        self.caster = state.caster
+        self.caster.restore(state.caster_state)
+        np.copyto(self.samples, state.samples)
+        self.visible = live_arrays(state.visible)
+        self.reachable = live_arrays(state.reachable)
+        self._raw = live_arrays(state.raw)
+        np.copyto(self._last_pose, state.last_pose)
+        self._changed = set(state.changed)
+        np.copyto(self.hidden, state.hidden)
+        self.last_rays = state.last_rays
+        self._stale_samples = set(state.stale_samples)
+        self._hot = set(state.hot)
+        self._hot_dirty = state.hot_dirty
+        self._cold_triangles = state.cold_triangles
+        self._scene_changed = state.scene_changed
+        self._view_dirty = set(state.view_dirty)
+        self._all_dirty = state.all_dirty
 
     def body_changed(self, i: int) -> None:
         """Body ``i`` moved, or opened / closed."""

@@ -44,6 +44,10 @@ Example::
         obs, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
     info["outcome"]  # the dialogue's scenarios.metrics.Outcome
+
+Gymnasium's wrappers do not forward attributes: a masking learner reads the mask as
+``env.unwrapped.action_masks()`` (or ``env.get_wrapper_attr("action_masks")()``), or from
+``info["action_mask"]``.
 """
 
 from __future__ import annotations
@@ -57,13 +61,13 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from his.config import DialogueConfig
 from his.handcrafted import FALLBACK
+from his.learnt import LearntPolicy
 from his.manager import DialogueManager, SystemTurn
 from his.policy import Policy
 from his.summary import SUMMARY_ACTIONS, SummaryState
 from ontology.errors import BahisError
-from scenarios.metrics import Outcome
+from scenarios.metrics import OraclePolicy, Outcome, RandomPolicy
 from scenarios.model import Scenario
 from scenarios.profiles import UserProfile
 from scenarios.simulate import STREAMS, DialogueRunner, SimulationConfig
@@ -179,7 +183,7 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
     choices), ``outcome`` once it ended.
     """
 
-    metadata = {"render_modes": ["ansi"]}  # noqa: RUF012 (Gymnasium's class attribute)
+    metadata = {"render_modes": ["ansi"], "render_fps": 1}
 
     def __init__(self, scenario: str | Path | Scenario = "flat",
                  config: DialogueEnvConfig | None = None, render_mode: str | None = None,
@@ -279,7 +283,10 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
                 self._gave_up = self._gave_up or said.gave_up
                 channel = self.world.runner.channel(self._error_rate(profile))
                 observation = channel.observe(said, self._rngs["channel"])
-                self._transcript.append(f"USER  {said.meant}")
+                top = observation.nbest[0]
+                heard = "" if top.act == said.meant else \
+                    f"   (heard: {top.act} {top.confidence:.2f})"
+                self._transcript.append(f"USER  {said.meant}{heard}")
                 manager.observe(observation.nbest)
         length = len(manager.turns)
         reward_config = self.config.simulation.reward
@@ -352,7 +359,7 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         if self.config.invalid_action == "raise":
             raise DialogueEnvError(f"summary action {name!r} is not admissible now "
                                    f"(admissible: {', '.join(self._admissible)})")
-        fallback = next((a for a in (*FALLBACK, *self._admissible) if a in self._admissible))
+        fallback = next(a for a in (*FALLBACK, *self._admissible) if a in self._admissible)
         return fallback, name
 
     def _end(self, turn: SystemTurn, profile: UserProfile) -> str | None:
@@ -395,8 +402,6 @@ def play(env: DialogueEnv, policy: Policy, *, seed: int, index: int,
     on the seed, its index and the policy, not on which process ran it or in which order.
     Learnt policies that are training also learn from it (rewards through ``observe``).
     """
-    from scenarios.metrics import OraclePolicy, RandomPolicy
-
     options: dict[str, Any] = {"index": index}
     if fb is not None:
         options["fb"] = fb
@@ -405,15 +410,15 @@ def play(env: DialogueEnv, policy: Policy, *, seed: int, index: int,
         policy.reseed(env.policy_rng)  # type: ignore[arg-type]
     elif isinstance(policy, OraclePolicy):
         policy.begin(env.task, env.manager)
-    learner = policy if hasattr(policy, "begin_dialogue") else None
+    learner = policy if isinstance(policy, LearntPolicy) else None
     if learner is not None:
-        learner.rng = env.policy_rng  # type: ignore[attr-defined]
-        learner.begin_dialogue()  # type: ignore[attr-defined]
+        learner.rng = env.policy_rng  # type: ignore[assignment]
+        learner.begin_dialogue()
     while True:
         choice = policy.act(info["state"], info["admissible"])
         _, reward, terminated, truncated, info = env.step(SUMMARY_ACTIONS.index(choice))
         if learner is not None:
-            learner.observe(reward, done=terminated or truncated)  # type: ignore[attr-defined]
+            learner.observe(reward, done=terminated or truncated)
         if terminated or truncated:
             assert env.outcome is not None  # set when the episode terminates
             return env.outcome

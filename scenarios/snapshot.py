@@ -13,105 +13,24 @@ millisecond, and a run's numbers do not depend on which worker ran which dialogu
   (`kb.inject`, cause "simulation: reset"), or its withdrawal markers (`kb.withdraw`), or
   nothing (an empty update) when she held no belief. Provenance keeps the history (reset
   records included), which only the provenance graph sees.
-- **Geometric reasoner**: its mutable state (true poses, agents, every human's believed world,
-  what it last wrote to the KB, its pending changes) is pickled once and unpickled at each
-  restore; its constants (layout, configuration, scene) are shared by reference, and so are
-  the *live* objects that wrap external geometry (the sight with its embree ray caster, the FCL
-  reach model): they stay as they are and are told, through their own change notifications
-  (``body_changed``, ``viewer_changed``, ``set_body_pose``, ``set_agent``), which bodies and
-  agents the restore moved, exactly as the reasoner tells them when something moves.
+- **Geometric reasoner**, through its public API: `GeometricReasoner.snapshot` once, and
+  `GeometricReasoner.restore` at each reset. The reasoner puts back everything its future
+  behaviour depends on (true poses, agents, every human's believed world, what it last wrote to
+  the KB, its pending changes and the sight's incremental state), reuses the ray scenes it had
+  built, and tells its FCL reach model what the restore moved. Both parts go back to the same
+  moment, which keeps them consistent: the reasoner writes only what differs from what it last
+  wrote, so its record of what it wrote must describe the KB's graphs. The reasoner is restored
+  last, so that nothing the KB's reset notifies (`kb.subscribe`) stays queued in it.
 
-The reasoner part reaches into `GeometricReasoner` internals (attribute names of its constants,
-``_pose``, ``_open``, ``_agents``), because the reasoner has no public snapshot yet; new state
-added there is copied by default, and state that cannot be copied fails loudly
-(`SnapshotError`). tests/scenarios/test_execution.py checks that a restored situation answers
-every query as the snapshot did, and tests/scenarios/test_simulate.py that results do not depend
-on the number of workers. Asked of the reasoner's owner: a public
-``GeometricReasoner.snapshot()/restore()`` to replace `_ReasonerState`.
+tests/scenarios/test_execution.py checks that a restored situation answers every query as the
+snapshot did, tests/scenarios/test_simulate.py that results do not depend on the number of
+workers, and tests/reasoner/test_snapshot.py that a restored reasoner replays byte for byte.
 """
 
 from __future__ import annotations
 
-import io
-import pickle
 from collections.abc import Callable
 from typing import Any
-
-import numpy as np
-
-from ontology.errors import BahisError
-
-SHARED = frozenset({
-    "kb", "config", "spec", "layout", "_index", "_geometry", "humans", "robot", "_everything",
-    "_told_lock",
-})
-"""Reasoner attributes that never change during a simulation: shared, never copied."""
-
-
-def _is_live(value: Any) -> bool:
-    """Objects that wrap external geometry and are kept up to date by change notifications
-    (the sight with its ray caster: ``body_changed``/``viewer_changed``; the FCL reach model:
-    ``set_body_pose``/``set_agent``): kept as they are and told what the restore moved."""
-    return callable(getattr(value, "body_changed", None)) or callable(
-        getattr(value, "set_body_pose", None))
-
-
-class _ReasonerState:
-    """A copy of a reasoner's mutable state, kept pickled (unpickling is several times faster
-    than `copy.deepcopy`); shared and live objects are pickled by reference."""
-
-    def __init__(self, reasoner: Any) -> None:
-        state = {name: value for name, value in vars(reasoner).items()
-                 if name not in SHARED and not _is_live(value)}
-        buffer = io.BytesIO()
-        pickler = pickle.Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL)
-        keys = _references(reasoner)
-        pickler.persistent_id = lambda obj: keys.get(id(obj))  # type: ignore[method-assign]
-        try:
-            pickler.dump(state)
-        except (pickle.PicklingError, TypeError, AttributeError) as error:
-            raise SnapshotError(f"cannot snapshot the reasoner's state: {error}") from error
-        self.data = buffer.getvalue()
-
-    def load(self, reasoner: Any) -> dict[str, Any]:
-        """A fresh copy of the saved state."""
-        objects = {key: getattr(reasoner, key) for key in _references(reasoner).values()}
-        unpickler = pickle.Unpickler(io.BytesIO(self.data))
-        unpickler.persistent_load = objects.__getitem__  # type: ignore[method-assign]
-        return unpickler.load()
-
-    def restore(self, reasoner: Any) -> None:
-        before_pose, before_open = reasoner._pose, reasoner._open
-        before_agents = {n: (a.xy.copy(), a.yaw, a.pitch, a.head)
-                         for n, a in reasoner._agents.items()}
-        for name, value in self.load(reasoner).items():
-            setattr(reasoner, name, value)
-        pose, opened = reasoner._pose, reasoner._open
-        moved = np.flatnonzero((pose != before_pose).any(axis=1) | (opened != before_open))
-        turned = [n for n, a in reasoner._agents.items()
-                  if not (np.array_equal(before_agents[n][0], a.xy)
-                          and before_agents[n][1:] == (a.yaw, a.pitch, a.head))]
-        for value in vars(reasoner).values():
-            if callable(getattr(value, "set_body_pose", None)):
-                for i in moved.tolist():
-                    value.set_body_pose(i, pose[i])
-                for n in turned:
-                    value.set_agent(n, reasoner._agents[n].xy, reasoner._agents[n].head)
-            if callable(getattr(value, "body_changed", None)):
-                for i in moved.tolist():
-                    value.body_changed(i)
-                for n in turned:
-                    value.viewer_changed(n)
-
-
-def _references(reasoner: Any) -> dict[int, str]:
-    """id -> attribute name of the shared and live objects the state may refer to."""
-    return {id(value): name for name, value in vars(reasoner).items()
-            if name in SHARED or _is_live(value)}
-
-
-class SnapshotError(BahisError, RuntimeError):
-    """The world's state cannot be snapshot (a component holds state that cannot be copied)."""
 
 
 class WorldSnapshot:
@@ -139,7 +58,7 @@ class WorldSnapshot:
             self.human_facts[human] = facts
             self.withdrawn[human] = {s: kb.withdrawn_relations(human, s)
                                      for s in sorted(kb.known_subjects(human) - set(facts))}
-        self.reasoner = _ReasonerState(situation.reasoner)
+        self.reasoner = situation.reasoner.snapshot()
         self._touched: set[tuple[str, str]] = set()
         self._unsubscribe: Callable[[], None] | None = kb.subscribe(self._note)
 
@@ -157,7 +76,9 @@ class WorldSnapshot:
         cause = "simulation: reset of the world between dialogues"
         robot = kb.robot
         now = _by_subject(kb.facts(robot)[robot])
-        changed = {s: self.robot_facts.get(s, []) for s in set(now) | set(self.robot_facts)
+        # sorted: the same writes in every process (a set of strings is in PYTHONHASHSEED order)
+        subjects = sorted(set(now) | set(self.robot_facts))
+        changed = {s: self.robot_facts.get(s, []) for s in subjects
                    if now.get(s, []) != self.robot_facts.get(s, [])}
         if changed:
             kb.update_robot(changed, step=self.step, cause=cause)
@@ -174,7 +95,7 @@ class WorldSnapshot:
             else:
                 kb.inject(human, {subject: []}, step=self.step, cause=cause)
         self._touched.clear()
-        self.reasoner.restore(self.situation.reasoner)
+        self.situation.reasoner.restore(self.reasoner)
         self.situation.step = self.step
 
     def _placeholders(self, subject: str, relations: list[str]) -> list[tuple[str, str]]:
@@ -198,4 +119,4 @@ def _by_subject(facts: Any) -> dict[str, list[tuple[str, str]]]:
     return {s: sorted(f) for s, f in grouped.items()}
 
 
-__all__ = ["SHARED", "SnapshotError", "WorldSnapshot"]
+__all__ = ["WorldSnapshot"]

@@ -28,15 +28,17 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from his.ktd import KTDSarsa
 from his.learning_config import KTDConfig
 from his.learnt import LearntPolicy
+from his.summary import SUMMARY_SIGNATURE
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.gym_env import DialogueEnv, DialogueEnvConfig, SimulatedWorld, play
 from scenarios.metrics import Outcome
@@ -184,6 +186,27 @@ class TrainingResult:
                 f"moving average (last {window}): {curve[-1]:.2f}{saved}")
 
 
+def experiment_ktd_config(**changes: Any) -> KTDConfig:
+    """The KTD-SARSA hyperparameters of our experiment: his/learning_config.py's literature
+    defaults (σ₀² = 10, η = 1e-5, P_n = 1, γ = 0.95, 5×5 RBFs of width 1/4) with a stronger
+    Bonus-Greedy exploration, β = 50 and β₀ = 10 (instead of 20 and 1).
+
+    Why: under the prior, an action never tried has Q̄ = 0 and σ_Q ≈ 9 (σ₀² = 10 and
+    ‖ψ‖² ≈ 8), while tried ones reach Q̄ ≈ 15 within a few dialogues (a success is worth 20).
+    With β = 20, β₀ = 1 the untried action scores at most 18 and a tried one 15 + 20·σ/(1 + σ),
+    so after the first successes exploration stops: in 60 training dialogues request, confirm
+    and select were never tried once, and the greedy policy then met the test users' states
+    (terse users who say one thing at a time) with no idea of those actions. β₀ = 10, about
+    σ_Q under the prior, keeps the bonus of a fresh action near β/2 and makes it fall off
+    quickly (β·σ/β₀) once an action has been tried a few times; β = 50, 2.5 times the success
+    reward, makes a fresh action worth trying against one known to succeed. Both stay within
+    what spec/dialogue.md asks (β on the scale of the rewards; β₀ left to tuning by the KTD
+    papers); nothing about the simulated users was changed. ``changes`` override fields.
+    """
+    values: dict[str, Any] = {"bonus_beta": 50.0, "bonus_beta0": 10.0, **changes}
+    return KTDConfig(**values)
+
+
 def moving_average(values: Sequence[float] | np.ndarray, window: int) -> np.ndarray:
     """The trailing moving average (the mean of the available values at the start).
 
@@ -234,6 +257,7 @@ def train(
     world: SimulatedWorld | None = None,
     simulation: SimulationConfig | None = None,
     policy: LearntPolicy | None = None,
+    on_dialogue: Callable[[int, LearntPolicy], None] | None = None,
 ) -> TrainingResult:
     """Learn a LEARNT or BA-LEARNT policy online from scratch.
 
@@ -246,13 +270,15 @@ def train(
         user_profiles: the training users, in turn (the study's two experts by default).
         fb_schedule: dialogue index -> whether it is a false-belief one;
             `FBSchedule.study(policy_name)` by default.
-        config: KTD-SARSA's hyperparameters (`his.learning_config.KTDConfig` defaults).
+        config: KTD-SARSA's hyperparameters; `experiment_ktd_config()` when None.
         progress: a tqdm progress bar on stderr.
         checkpoints: dialogue counts after which to keep a copy of the weights (0 = before
             any training), for test curves.
         world: a `SimulatedWorld` of the scenario to reuse (one process, one run at a time).
         simulation: the simulation's other settings (channel, reward, tasks).
         policy: continue training this policy instead of a fresh one.
+        on_dialogue: called with (dialogues done, policy) after each training dialogue (e.g.
+            to save the policy at some point of a longer run).
 
     Raises:
         TrainingError: bad numbers; UnknownNameError: not a learnt policy's name.
@@ -268,7 +294,8 @@ def train(
     aware = key == "ba-learnt"
     schedule = fb_schedule or FBSchedule.study(key)
     if policy is None:
-        policy = LearntPolicy(belief_aware=aware, config=config, training=True)
+        policy = LearntPolicy(belief_aware=aware, config=config or experiment_ktd_config(),
+                              training=True)
     elif policy.belief_aware != aware:
         raise TrainingError(f"train: a {policy.name!r} policy cannot be trained as {key!r}")
     policy.training = True
@@ -288,6 +315,8 @@ def train(
             fb.append(kind)
             if index + 1 in wanted:
                 snapshots[index + 1] = np.array(policy.ktd.mean)
+            if on_dialogue is not None:
+                on_dialogue(index + 1, policy)
             bar.update(1)
             if len(outcomes) % 5 == 0 or index + 1 == dialogues:
                 window = [o.reward for o in outcomes[-10:]]
@@ -308,13 +337,50 @@ def train(
 def greedy_copy(policy: LearntPolicy, mean: np.ndarray | None = None) -> LearntPolicy:
     """A greedy, frozen copy of a learnt policy (optionally with other weights θ̄, e.g. a
     training snapshot): what is tested. Acting greedily needs only θ̄."""
-    from his.ktd import KTDSarsa
+    weights = policy.ktd.mean if mean is None else mean
+    signature = None if policy.signature is SUMMARY_SIGNATURE else dict(policy.signature)
+    return FrozenPolicy(policy.name, np.array(weights, dtype=float), policy.config,
+                        signature)()
 
-    copy = LearntPolicy(belief_aware=policy.belief_aware, config=policy.config, training=False,
-                        signature=policy.signature)
-    weights = np.array(policy.ktd.mean if mean is None else mean, dtype=float)
-    copy.ktd = KTDSarsa(copy.features.dimension, policy.config, mean=weights)
-    return copy
+
+@dataclass(frozen=True, eq=False)
+class FrozenPolicy:
+    """A picklable factory of a greedy learnt policy with fixed weights (for
+    `scenarios.simulate.run_simulation`'s ``policy_factory``, in worker processes too).
+    ``signature`` None is the manager's summary space (`his.summary.SUMMARY_SIGNATURE`)."""
+
+    policy_name: str
+    weights: np.ndarray = field(repr=False)
+    config: KTDConfig = field(default_factory=experiment_ktd_config)
+    signature: Mapping[str, object] | None = field(default=None, repr=False)
+
+    def __call__(self) -> LearntPolicy:
+        policy = LearntPolicy(belief_aware=_policy_key(self.policy_name) == "ba-learnt",
+                              config=self.config, training=False,
+                              signature=self.signature or SUMMARY_SIGNATURE)
+        policy.ktd = KTDSarsa(policy.features.dimension, self.config, mean=self.weights)
+        return policy
+
+
+def policy_factory(scenario: str | Path | Scenario, policy_name: str,
+                   policy_file: str | Path | None = None, seed: int = 0,
+                   dialogues: int = 60, progress: bool = True) -> Callable[[], LearntPolicy]:
+    """A picklable factory of the greedy LEARNT/BA-LEARNT policy for ``bahis simulate`` and
+    ``bahis chat``: loaded from ``policy_file`` (which must hold that policy and this summary
+    space), or, without a file, trained first with the study's protocol (``dialogues``, seed).
+
+    Raises:
+        PolicyFileError: the file is unreadable, corrupt, another policy or summary space.
+    """
+    from functools import partial
+
+    key = _policy_key(policy_name)
+    if policy_file is not None:
+        LearntPolicy.load(policy_file, belief_aware=key == "ba-learnt")  # fail early, clearly
+        return partial(LearntPolicy.load, Path(policy_file), belief_aware=key == "ba-learnt")
+    result = train(scenario, key, dialogues, seed, progress=progress)
+    assert result.policy is not None  # train() always returns its policy
+    return FrozenPolicy(key, np.array(result.policy.ktd.mean), result.policy.config)
 
 
 class _NoBar:
@@ -340,10 +406,13 @@ def _progress(total: int, policy: str, seed: int, enabled: bool) -> Any:
 __all__ = [
     "LEARNT",
     "FBSchedule",
+    "FrozenPolicy",
     "TrainingError",
     "TrainingResult",
+    "experiment_ktd_config",
     "greedy_copy",
     "moving_average",
+    "policy_factory",
     "train",
     "training_env",
 ]

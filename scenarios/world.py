@@ -206,6 +206,5 @@ class Situation:
 
     @_do.register
     def _(self, event: TellEvent) -> dict[str, set[str]]:
-        truth = {event.about: self.kb.facts_about(self.robot, event.about)}
-        self.kb.tell(event.agent, truth, step=self.step, cause=event.describe())
+        self.kb.inform(event.agent, event.about, step=self.step, cause=event.describe())
         return {}

@@ -22,11 +22,17 @@ def test_functional_value_missing_on_either_side(world: KnowledgeBase) -> None:
     assert Divergence("ALICE", "BROWN_BOOK", "isOn", "BEDSIDE_TABLE", None) in world.divergences()
 
 
-def test_non_functional_values_differ_one_row_per_value(world: KnowledgeBase) -> None:
+def test_non_functional_values_pair_by_landmark_kind(world: KnowledgeBase) -> None:
+    # the robot has the mug in the toy box, in the bedroom
     world.perceive("BOB", {"BLUE_MUG": [("isIn", "TOY_BOX"), ("isIn", "KITCHEN")]}, step=1)
     assert world.divergences("BOB") == [
-        Divergence("BOB", "BLUE_MUG", "isIn", None, "KITCHEN"),
-        Divergence("BOB", "BLUE_MUG", "isIn", "BEDROOM", None),
+        Divergence("BOB", "BLUE_MUG", "isIn", "BEDROOM", "KITCHEN"),  # a room for a room
+    ]
+    # she only knows a room: the box the robot knows stays one row, None on her side
+    world.perceive("ALICE", {"BLUE_MUG": [("isIn", "KITCHEN")]}, step=2)
+    assert world.divergences("ALICE") == [
+        Divergence("ALICE", "BLUE_MUG", "isIn", "BEDROOM", "KITCHEN"),
+        Divergence("ALICE", "BLUE_MUG", "isIn", "TOY_BOX", None),
     ]
 
 

@@ -39,13 +39,15 @@ def test_alice_holds_a_false_belief_about_the_brown_book(any_world: KnowledgeBas
     assert {d.subject for d in found} == {"BROWN_BOOK"}  # never saw RED_BOOK, BLUE_MUG
 
 
-def test_isin_diverges_as_sets(any_world: KnowledgeBase) -> None:
+def test_one_row_per_relation_with_both_values(any_world: KnowledgeBase) -> None:
+    """isIn is not functional, but her one room and the robot's one room pair up."""
     world = any_world
     play(world)
-    rows = {
-        (d.robot_value, d.agent_value) for d in world.divergences("ALICE") if d.property == "isIn"
-    }
-    assert rows == {("KITCHEN", None), (None, "BEDROOM")}
+    assert world.divergences("ALICE") == [
+        Divergence("ALICE", "BROWN_BOOK", "isIn", "KITCHEN", "BEDROOM"),
+        Divergence("ALICE", "BROWN_BOOK", "isOn", "KITCHEN_TABLE", "BEDSIDE_TABLE"),
+    ]
+    assert world.divergences("ALICE", fresh=True) == world.divergences("ALICE")
 
 
 def test_bob_who_watched_the_swap_has_no_divergence(any_world: KnowledgeBase) -> None:
@@ -69,8 +71,9 @@ def test_withdrawal_gives_agent_value_none(any_world: KnowledgeBase) -> None:
     assert world.facts_about("ALICE", "BROWN_BOOK") == []
     assert world.withdrawn_relations("ALICE", "BROWN_BOOK") == ["isIn", "isOn"]
     assert "BROWN_BOOK" in world.known_subjects("ALICE")
-    assert is_on(world.divergences("ALICE")) == [
-        Divergence("ALICE", "BROWN_BOOK", "isOn", "KITCHEN_TABLE", None)
+    assert world.divergences("ALICE") == [
+        Divergence("ALICE", "BROWN_BOOK", "isIn", "KITCHEN", None),
+        Divergence("ALICE", "BROWN_BOOK", "isOn", "KITCHEN_TABLE", None),
     ]
     assert world.divergences("ALICE")[0].as_dict()["agent_value"] is None
     assert not world.withdraw("ALICE", "BROWN_BOOK", step=6)  # nothing left to withdraw

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import MARBLE, build, furniture, human, make_kb, robot, scene, thing
+from reasoner_world import MARBLE, build, furniture, human, make_kb, robot, scene, thing
 
 from reasoner import GeometryConfig
 
@@ -15,7 +15,16 @@ CLASSES = {
 
 
 def rows(kb, agent):
-    return {(d.subject, d.property, d.robot_value, d.agent_value) for d in kb.divergences(agent)}
+    """Her divergences as ``{(subject, property, side, value)}``, side "robot" or "agent": how
+    the knowledge base pairs the values of a non-functional relation into rows is its own
+    business (kb.divergence)."""
+    found = set()
+    for d in kb.divergences(agent):
+        if d.robot_value is not None:
+            found.add((d.subject, d.property, "robot", d.robot_value))
+        if d.agent_value is not None:
+            found.add((d.subject, d.property, "agent", d.agent_value))
+    return found
 
 
 @pytest.fixture
@@ -49,8 +58,8 @@ def test_sally_anne_with_closed_boxes(sally_anne):
     assert report.perceived["SALLY"] == ()
     assert kb.facts_about(None, "BLUE_BALL") == [("isIn", "BEDROOM"), ("isIn", "BOX_B")]
     assert kb.facts_about("SALLY", "BLUE_BALL") == [("isIn", "BEDROOM"), ("isIn", "TOY_BOX")]
-    assert rows(kb, "SALLY") == {("BLUE_BALL", "isIn", "BOX_B", None),
-                                 ("BLUE_BALL", "isIn", None, "TOY_BOX")}
+    assert rows(kb, "SALLY") == {("BLUE_BALL", "isIn", "robot", "BOX_B"),
+                                 ("BLUE_BALL", "isIn", "agent", "TOY_BOX")}
     assert rows(kb, "ANNE") == set()
     # she comes back and looks at the closed box: no evidence against her belief
     r.move_agent("SALLY", (2.0, 3.0), -90.0)
@@ -63,8 +72,9 @@ def test_sally_anne_with_closed_boxes(sally_anne):
     r.set_open("TOY_BOX", True)
     report = r.update(5, "Anne opens the toy box")
     assert report.withdrawn["SALLY"] == ("BLUE_BALL",)
-    assert rows(kb, "SALLY") == {("BLUE_BALL", "isIn", "BOX_B", None),
-                                 ("BLUE_BALL", "isIn", "BEDROOM", None)}
+    assert rows(kb, "SALLY") == {("BLUE_BALL", "isIn", "robot", "BOX_B"),
+                                 ("BLUE_BALL", "isIn", "robot", "BEDROOM")}
+    assert all(d.agent_value is None for d in kb.divergences("SALLY"))
     assert r.believed_pose("SALLY", "BLUE_BALL") is None
     # and when the other box is opened she sees where it is
     r.set_open("BOX_B", True)
@@ -112,7 +122,8 @@ def test_returning_human_sees_the_new_position(books):
     r.place_on("BROWN_BOOK", "LIVING_ROOM_TABLE")
     report = r.update(2, "the robot moves the book")
     assert report.robot_changed[0] == "BROWN_BOOK"
-    assert rows(kb, "ALICE") == {("BROWN_BOOK", "isOn", "LIVING_ROOM_TABLE", "BEDSIDE_TABLE")}
+    assert rows(kb, "ALICE") == {("BROWN_BOOK", "isOn", "robot", "LIVING_ROOM_TABLE"),
+                                 ("BROWN_BOOK", "isOn", "agent", "BEDSIDE_TABLE")}
     r.move_agent("ALICE", (2.0, 2.0))
     r.look_at("ALICE", "LIVING_ROOM_TABLE")  # she sees the desk, not the bedside table
     report = r.update(3, "Alice comes back")
@@ -175,16 +186,17 @@ def test_injected_belief_is_kept_until_seen_otherwise(books):
                            cause="scenario beliefs")
     assert ("isOn", "BEDSIDE_TABLE") in facts
     assert ("isNextTo", "BROWN_BOOK") in facts
-    assert ("BROWN_BOOK", "isNextTo", None, "RED_BOOK") in rows(kb, "ALICE")
-    assert ("RED_BOOK", "isOn", "KITCHEN_TABLE", "BEDSIDE_TABLE") in rows(kb, "ALICE")
+    assert ("BROWN_BOOK", "isNextTo", "agent", "RED_BOOK") in rows(kb, "ALICE")
+    assert {("RED_BOOK", "isOn", "robot", "KITCHEN_TABLE"),
+            ("RED_BOOK", "isOn", "agent", "BEDSIDE_TABLE")} <= rows(kb, "ALICE")
     assert kb.provenance("ALICE", "RED_BOOK")[-1].how == "injected"
     report = r.update(1, "nothing she can see")
     assert report.withdrawn["ALICE"] == ()
     r.look_at("ALICE", "BEDSIDE_TABLE")
     report = r.update(2, "Alice looks at the bedside table")
     assert report.withdrawn["ALICE"] == ("RED_BOOK",)
-    assert rows(kb, "ALICE") == {("RED_BOOK", "isOn", "KITCHEN_TABLE", None),
-                                 ("RED_BOOK", "isIn", "KITCHEN", None)}
+    assert rows(kb, "ALICE") == {("RED_BOOK", "isOn", "robot", "KITCHEN_TABLE"),
+                                 ("RED_BOOK", "isIn", "robot", "KITCHEN")}
 
 
 def test_updates_write_only_what_changed(books):
@@ -229,11 +241,12 @@ def test_the_flat_swap_watched_by_bob_and_missed_by_alice(books):
     report = r.update(2, "the robot swaps the books", {"ROBOT": {"BROWN_BOOK", "RED_BOOK"}})
     assert report.perceived["BOB"] == ("BROWN_BOOK", "RED_BOOK")
     assert rows(kb, "BOB") == set()
-    assert rows(kb, "ALICE") == {("BROWN_BOOK", "isOn", "KITCHEN_TABLE", "BEDSIDE_TABLE"),
-                                 ("BROWN_BOOK", "isIn", "KITCHEN", None),
-                                 ("BROWN_BOOK", "isIn", None, "BEDROOM")}
+    assert rows(kb, "ALICE") == {("BROWN_BOOK", "isOn", "robot", "KITCHEN_TABLE"),
+                                 ("BROWN_BOOK", "isOn", "agent", "BEDSIDE_TABLE"),
+                                 ("BROWN_BOOK", "isIn", "robot", "KITCHEN"),
+                                 ("BROWN_BOOK", "isIn", "agent", "BEDROOM")}
     r.move_agent("ALICE", (2.5, 2.0), -90.0)  # back, facing neither table
     r.update(3, "Alice comes back")
     assert not r.can_see("ALICE", "BEDSIDE_TABLE") and not r.can_see("ALICE", "KITCHEN_TABLE")
-    assert ("BROWN_BOOK", "isOn", "KITCHEN_TABLE", "BEDSIDE_TABLE") in rows(kb, "ALICE")
+    assert ("BROWN_BOOK", "isOn", "agent", "BEDSIDE_TABLE") in rows(kb, "ALICE")
     assert "RED_BOOK" not in kb.known_subjects("ALICE")

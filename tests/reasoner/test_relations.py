@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
-from conftest import BOOK, MARBLE, build, furniture, human, scene, thing
+from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, ReasonerError, Shape
 from reasoner.facts import FactModel

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import BOOK, MARBLE, build, furniture, human, scene, thing
+from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, RoomSpec, Shape, embree_available
 
