@@ -30,12 +30,19 @@ return frozensets, built once per distinct mask.
 
 Caches live as long as the knowledge base does not change. Between turns it changes only when
 the dialogue tells the user something (the manager then calls `refresh`) or when the world
-moves under a running dialogue (the caller calls `DialogueManager.refresh`).
+moves under a running dialogue (the caller calls `DialogueManager.refresh`). `refresh` does
+not throw away what was read from a graph that is as it was: the first time a turn needs a
+view after a refresh, the view's facts are read (one `kb.facts` query, and `kb.known_subjects`
+for a user) and compared with those its cached matches were computed on; the matches of the
+last few states of each graph are kept, so the thousands of dialogues of a simulation, which
+all start from the same world, query each relation once. A user's view is not even read again
+when the KB has notified no change of her beliefs since (`kb.subscribe`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import weakref
+from collections.abc import Callable, Iterable, Mapping
 from types import MappingProxyType
 
 from his.partitions import Partition, Split
@@ -45,6 +52,61 @@ from ontology.domain import Kind
 
 ROBOT_VIEW = ""
 """The view key of the robot's graph (a human's view is keyed by her id)."""
+
+_STATES = 8
+"""How many states of each view's graph the matcher keeps the matches of."""
+
+_FULL_CACHE = 512
+"""At most this many whole-description matches are kept per state of a view."""
+
+Fingerprint = tuple[object, ...]
+
+
+class _View:
+    """What the matcher read from one view's graph in one state of it.
+
+    Attributes:
+        fingerprint: the graph's facts (and the user's known subjects) in that state.
+        facts: subject -> its spatial facts ``(relation, landmark)``, sorted.
+        known: the things a user holds a belief about (None for the robot).
+        atoms: ``(relation, landmark)`` -> mask of the objects in that relation.
+        full: description -> the objects matching it.
+    """
+
+    __slots__ = ("fingerprint", "facts", "known", "atoms", "full")
+
+    def __init__(
+        self,
+        fingerprint: Fingerprint,
+        facts: dict[str, tuple[tuple[str, str], ...]],
+        known: frozenset[str] | None,
+    ) -> None:
+        self.fingerprint = fingerprint
+        self.facts = facts
+        self.known = known
+        self.atoms: dict[tuple[str, str], int] = {}
+        self.full: dict[Description, frozenset[str]] = {}
+
+
+def _subscribe(matcher: Matcher) -> bool:
+    """Subscribes the matcher to the KB's notifications of changed beliefs (`kb.subscribe`),
+    holding it weakly (the KB must not keep a dead manager alive): the callback unsubscribes
+    itself once the matcher is gone. False when the KB offers no notifications."""
+    subscribe = getattr(matcher.kb, "subscribe", None)
+    if subscribe is None:
+        return False
+    ref = weakref.ref(matcher)
+    handle: list[Callable[[], None]] = []
+
+    def note(change: object) -> None:
+        alive = ref()
+        if alive is not None:
+            alive.changed(str(getattr(change, "agent", "")))
+        elif handle:
+            handle.pop()()
+
+    handle.append(subscribe(note))
+    return True
 
 
 class Matcher:
@@ -68,32 +130,83 @@ class Matcher:
         self._sorted_relations = tuple(sorted(self._relations))
         self.queries = 0
         self.generation = 0
+        self._names: tuple[str, ...] | None = None
+        self._changed: set[str] = set()
+        self._subscribed = _subscribe(self)
         self.refresh()
 
     def refresh(self) -> None:
-        """Forget everything read from the dynamic graphs (the KB changed).
+        """Forget what was read from the dynamic graphs (the KB changed): each view is read
+        again when next needed, and its earlier matches reused if it is as it was.
 
         ``generation`` counts the refreshes, so that caches built on top of the matcher
         (`his.belief.GoalPrior`) know when to forget theirs.
         """
         self.generation += 1
-        names = sorted(self.kb.individuals(Kind.MOVABLE))  # type: ignore[attr-defined]
-        self._universe = frozenset(names)
-        self._names = tuple(names)
-        self._bits = {name: 1 << i for i, name in enumerate(names)}
-        self._all = (1 << len(names)) - 1
-        self._sets: dict[int, frozenset[str]] = {}
-        self._relation_atoms: dict[tuple[str, str, str], int] = {}
+        names = tuple(sorted(self.kb.individuals(Kind.MOVABLE)))  # type: ignore[attr-defined]
+        if names != self._names:  # new individuals: nothing read before holds
+            self._universe = frozenset(names)
+            self._names = names
+            self._bits = {name: 1 << i for i, name in enumerate(names)}
+            self._all = (1 << len(names)) - 1
+            self._sets: dict[int, frozenset[str]] = {}
+            self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
+            self._static_atoms: dict[tuple[str, str], int] = {}
+            self._stash: dict[str, dict[Fingerprint, _View]] = {}
+            self._last: dict[str, _View] = {}
+        self._views: dict[str, _View] = {}  # the views checked since this refresh
         # per partition: [robot's view, user's own view, user's effective view] (None: not
         # computed yet); one record per partition keeps a turn's look-ups few
         self._nodes: dict[Partition, list[int | None]] = {}
         self._other_views: dict[str, dict[Partition, int]] = {}
-        self._full: dict[tuple[str, Description], frozenset[str]] = {}
-        self._facts: dict[str, dict[str, tuple[tuple[str, str], ...]]] = {}
-        self._known: frozenset[str] | None = None
         self._known_mask: int | None = None
-        self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
-        self._static_atoms: dict[tuple[str, str], int] = {}
+
+    def changed(self, agent: str) -> None:
+        """Note that a human's beliefs changed (called by the KB's notifications)."""
+        self._changed.add(agent)
+
+    def _view(self, view: str) -> _View:
+        """The state of a view's graph, checked once per refresh (see the module docstring)."""
+        found = self._views.get(view)
+        if found is not None:
+            return found
+        last = self._last.get(view)
+        if view != ROBOT_VIEW and self._subscribed and last is not None and (
+            view not in self._changed
+        ):
+            found = last  # the KB notified no change of her beliefs since it was read
+        else:
+            self._changed.discard(view)  # before reading: a change while reading re-marks it
+            fingerprint, rows, known = self._read(view)
+            stash = self._stash.setdefault(view, {})
+            found = stash.pop(fingerprint, None)
+            if found is None:
+                collected: dict[str, list[tuple[str, str]]] = {}
+                for facts in rows.values():
+                    for subject, relation, obj in facts:
+                        if relation in self._relations:
+                            collected.setdefault(subject, []).append((relation, obj))
+                graph = {k: tuple(sorted(v)) for k, v in collected.items()}
+                found = _View(fingerprint, graph, known)
+            stash[fingerprint] = found  # the most recent last
+            while len(stash) > _STATES:
+                del stash[next(iter(stash))]
+        self._last[view] = found
+        self._views[view] = found
+        return found
+
+    def _read(self, view: str) -> tuple[Fingerprint, Mapping[str, list], frozenset[str] | None]:
+        """A view's facts (one query), and for a user the things she knows (one more)."""
+        kb = self.kb
+        agent = kb.robot if view == ROBOT_VIEW else view  # type: ignore[attr-defined]
+        rows = kb.facts(agent)  # type: ignore[attr-defined]
+        self.queries += 1
+        facts = tuple(fact for listed in rows.values() for fact in listed)
+        if view == ROBOT_VIEW:
+            return (facts,), rows, None
+        known = frozenset(kb.known_subjects(view))  # type: ignore[attr-defined]
+        self.queries += 1
+        return (facts, known), rows, known
 
     # ------------------------------------------------------------------ objects
     @property
@@ -120,26 +233,11 @@ class Matcher:
         The whole graph of a view is read at once (one `kb.facts` query) the first time a
         turn needs it: telling candidates apart needs the facts of many objects.
         """
-        graph = self._facts.get(view)
-        if graph is None:
-            agent = None if view == ROBOT_VIEW else view
-            rows = self.kb.facts(agent if agent is not None else self.kb.robot)  # type: ignore[attr-defined]
-            self.queries += 1
-            collected: dict[str, list[tuple[str, str]]] = {}
-            for facts in rows.values():
-                for subject, relation, obj in facts:
-                    if relation in self._relations:
-                        collected.setdefault(subject, []).append((relation, obj))
-            graph = {k: tuple(sorted(v)) for k, v in collected.items()}
-            self._facts[view] = graph
-        return graph.get(name, ())
+        return self._view(view).facts.get(name, ())
 
     def known(self) -> frozenset[str]:
         """The things the user holds a belief about (spatial fact or withdrawn marker)."""
-        if self._known is None:
-            self._known = frozenset(self.kb.known_subjects(self.user))  # type: ignore[attr-defined]
-            self.queries += 1
-        return self._known
+        return self._view(self.user).known or frozenset()
 
     # ------------------------------------------------------------------ masks
     def _mask(self, things: Iterable[str]) -> int:
@@ -162,14 +260,14 @@ class Matcher:
     # ------------------------------------------------------------------ atoms and candidates
     def _atom(self, slot: str, value: str, view: str) -> int:
         if slot in self._relations:
-            key = (view, slot, value)
-            found = self._relation_atoms.get(key)
+            atoms = self._view(view).atoms
+            found = atoms.get((slot, value))
             if found is None:
                 agent = None if view == ROBOT_VIEW else view
                 found = self._mask(
                     self._query(Description(type=self._any, relations=((slot, value),)), agent)
                 )
-                self._relation_atoms[key] = found
+                atoms[(slot, value)] = found
             return found
         key2 = (slot, value)
         found = self._static_atoms.get(key2)
@@ -308,11 +406,13 @@ class Matcher:
         if partition.positive(OBJECT):
             return self.candidates(partition, view)
         description = self.description(partition)
-        key = (view, description)
-        found = self._full.get(key)
+        full = self._view(view).full
+        found = full.get(description)
         if found is None:
             found = self._query(description, None if view == ROBOT_VIEW else view)
-            self._full[key] = found
+            if len(full) >= _FULL_CACHE:
+                full.clear()
+            full[description] = found
         atom = self._static_set
         for value in partition.excluded(TYPE):
             found = found - atom(TYPE, value)

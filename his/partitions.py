@@ -26,9 +26,10 @@ _EMPTY: frozenset[str] = frozenset()
 _ROOT_HASH = hash("his.partitions.root")
 
 
-@dataclass(frozen=True, order=True)
+@dataclass(frozen=True, order=True, slots=True)
 class Split:
-    """One step of a lineage: the goal has ``slot=value`` (positive) or not."""
+    """One step of a lineage: the goal has ``slot=value`` (positive) or not (slotted: a
+    dialogue creates thousands, and each would otherwise carry a dict)."""
 
     slot: str
     value: str

@@ -24,8 +24,13 @@ def make_manager(situation: Situation, policy: str, user: str | None = None,
     user = user or situation.humans[0]
     if user not in situation.humans:
         raise UnknownNameError("user", user, situation.humans)
-    options = {"path": policy_file} if policy_file else {}
-    return DialogueManager(situation.kb, situation.kb.domain, user, make_policy(policy, **options),
+    if policy in ("learnt", "ba-learnt"):
+        from scenarios.training import policy_factory
+
+        chosen = policy_factory(situation.scenario, policy, policy_file)()
+    else:
+        chosen = make_policy(policy)
+    return DialogueManager(situation.kb, situation.kb.domain, user, chosen,
                            DialogueConfig.for_policy(policy), step=situation.step)
 
 

@@ -125,9 +125,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     factory = None
     if args.policy in ("learnt", "ba-learnt"):
-        from scenarios.policies import learnt_policy_factory
+        from scenarios.training import policy_factory
 
-        factory = learnt_policy_factory(args.scenario, args.policy, args.policy_file, args.seed)
+        factory = policy_factory(args.scenario, args.policy, args.policy_file, args.seed,
+                                 progress=not args.json)
     result = run_simulation(args.scenario, args.policy, args.dialogues, fb_ratio=args.fb_ratio,
                             error_rate=args.error_rate, seed=args.seed, workers=args.workers,
                             policy_factory=factory, log_path=args.log, progress=not args.json)
@@ -152,6 +153,32 @@ def _positive(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text}")
     return value
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from scenarios.training import train
+
+    result = train(args.scenario, args.policy, dialogues=args.dialogues, seed=args.seed,
+                   out=args.out, progress=not args.json)
+    if args.json:
+        _print_json(result.as_json())
+    else:
+        print(result.summary())
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from scenarios.experiment import EvaluationConfig, evaluate
+
+    result = evaluate(args.scenario, seeds=args.seeds, test_dialogues=args.test_dialogues,
+                      workers=args.workers, out_dir=args.out,
+                      config=EvaluationConfig(curve_dialogues=args.curve_dialogues),
+                      progress=not args.json)
+    if args.json:
+        _print_json(result.as_json())
+    else:
+        print(result.text())
+    return 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -219,6 +246,23 @@ def _parser() -> argparse.ArgumentParser:
                           help="worker processes (default: up to 2)")
     simulate.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt")
     simulate.add_argument("--log", help="write every dialogue as a JSON line to this file")
+
+    train = command("train", cmd_train, "learn a policy online from scratch (KTD-SARSA)")
+    train.add_argument("--policy", required=True, choices=["learnt", "ba-learnt"])
+    train.add_argument("--dialogues", type=_positive, default=60,
+                       help="training dialogues (default 60: the study's 40 + 20)")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--out", required=True, metavar="FILE", help="where to save the policy")
+
+    evaluate = command("evaluate", cmd_evaluate,
+                       "the experiment: train, test all configurations, table, plots, report")
+    evaluate.add_argument("--seeds", type=_positive, default=5, help="training seeds (default 5)")
+    evaluate.add_argument("--test-dialogues", type=_positive, default=500,
+                          help="test dialogues per configuration (default 500)")
+    evaluate.add_argument("--workers", type=_positive, default=min(2, os.cpu_count() or 1))
+    evaluate.add_argument("--curve-dialogues", type=_positive, default=150,
+                          help="length of the learning curves (default 150)")
+    evaluate.add_argument("--out", metavar="DIR", help="write report.md, evaluation.json, PNGs")
 
     render = command("render", cmd_render, "a PNG of the floor plan", json_flag=False)
     render.add_argument("--out", required=True, metavar="FILE.png")

@@ -14,6 +14,7 @@ from typing import TextIO
 
 from ontology import Kind
 from scenarios.demo_dialogue import false_belief_task, run_transcript, side_by_side
+from scenarios.experiment import quick_evaluation
 from scenarios.metrics import study_table
 from scenarios.report import divergence_table, table
 from scenarios.simulate import compare
@@ -21,6 +22,7 @@ from scenarios.world import Situation, load_scenario
 
 LOCATION_RELATIONS = ("isOn", "isIn")
 DEMO_DIALOGUES = 200
+QUICK_EVALUATION_S = 90.0
 
 
 def _heading(out: TextIO, text: str) -> None:
@@ -78,4 +80,9 @@ def run_demo(scenario: str = "flat", out: TextIO | None = None) -> int:
     out.write(study_table({name.upper(): r.metrics for name, r in results.items()}) + "\n")
     out.write("R = average reward (-1 per system turn, +20 for the right command), len = system "
               "turns, succ = success rate; 95% confidence intervals below each row.\n")
+
+    _heading(out, "A short evaluation of the four configurations (learnt ones trained from "
+                  "scratch; `bahis evaluate` runs the full protocol)")
+    out.flush()
+    out.write(quick_evaluation(scenario, QUICK_EVALUATION_S, progress=False).text() + "\n")
     return 0
