@@ -9,19 +9,31 @@ for the bundled flat (12 objects, the false-belief situation of issue 3) and for
 flat with 200 objects, for each handcrafted policy and for both pooled (``turn``). Each
 dialogue starts afresh (`DialogueManager.start` re-reads the knowledge base), so the figures
 include the KB queries of a dialogue's first turns, not only warm caches. The false beliefs are
-injected again after every dialogue (BA-HDC tells the user the truth). Exit code 1 when the
-flat misses the targets of issue 3 (median < 10 ms, p99 < 50 ms per turn).
+injected again after every dialogue (BA-HDC tells the user the truth).
 
-Usage: ``python benchmarks/bench_dialogue.py [--quick]``
+The scripted turns are clean (one reading each). The ``simulated_*`` lines time the turns the
+manager gets in ``bahis simulate`` on the bundled flat scenario: the simulated users' acts
+through the error channel, N-best lists of up to five readings (`scenarios.simulate`), which
+is where the belief update works hardest; they add ``ms_per_dialogue`` (the manager's time per
+dialogue, greeting included) and ``full_gcs`` (full collections of the garbage collector
+during the case: each pauses the whole process for tens of ms and lands in some turn's p99).
+
+``--clock cpu`` times with `time.process_time` (the CPU time of this process), less noisy on
+a shared machine than the default wall clock. Exit code 1 when the flat misses the targets of
+issue 3 (median < 10 ms, p99 < 50 ms per turn), scripted or simulated.
+
+Usage: ``python benchmarks/bench_dialogue.py [--quick] [--clock wall|cpu]``
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
 
 from his import DialogueConfig, DialogueManager, make_policy
 from kb import KnowledgeBase
@@ -99,7 +111,7 @@ def big_world(objects: int) -> tuple[KnowledgeBase, dict]:
 
 
 def measure(kb: KnowledgeBase, beliefs: dict, scripts: list[list[str]], policy: str,
-            repeats: int) -> list[float]:
+            repeats: int, clock: Callable[[], float] = time.perf_counter) -> list[float]:
     """Seconds per `respond` over every turn of every script, ``repeats`` times."""
     manager = DialogueManager(kb, kb.domain, "ALICE", make_policy(policy),
                               DialogueConfig.for_policy(policy))
@@ -110,11 +122,54 @@ def measure(kb: KnowledgeBase, beliefs: dict, scripts: list[list[str]], policy: 
             for utterance in script:
                 if manager.done:
                     break
-                start = time.perf_counter()
+                start = clock()
                 manager.respond(utterance)
-                times.append(time.perf_counter() - start)
+                times.append(clock() - start)
             kb.inject("ALICE", beliefs, step=1, cause="reset for the benchmark")
     return times
+
+
+def simulated(policy: str, dialogues: int,
+              clock: Callable[[], float] = time.perf_counter) -> tuple[list[float], float, int]:
+    """Seconds per `respond` over the turns of ``dialogues`` simulated dialogues on the
+    bundled flat, the manager's seconds per dialogue (`start` included), and the number of
+    full garbage collections meanwhile."""
+    from scenarios.simulate import DialogueRunner, SimulationConfig
+
+    runner = DialogueRunner("flat", policy, SimulationConfig(), seed=1)
+    for index in range(10):  # warm-up: imports, query compilation, the KB's caches
+        runner.run(index)
+    times: list[float] = []
+    spent = [0.0]
+    respond, start = DialogueManager.respond, DialogueManager.start
+
+    def timed(function: Callable, record: bool) -> Callable:
+        def wrapper(*args: object, **kwargs: object) -> object:
+            begin = clock()
+            result = function(*args, **kwargs)
+            elapsed = clock() - begin
+            spent[0] += elapsed
+            if record:
+                times.append(elapsed)
+            return result
+        return wrapper
+
+    full = [0]
+
+    def count(phase: str, info: dict) -> None:
+        if phase == "start" and info["generation"] == 2:
+            full[0] += 1
+
+    DialogueManager.respond = timed(respond, True)  # type: ignore[method-assign]
+    DialogueManager.start = timed(start, False)  # type: ignore[method-assign]
+    gc.callbacks.append(count)
+    try:
+        for index in range(10, 10 + dialogues):
+            runner.run(index)
+    finally:
+        DialogueManager.respond, DialogueManager.start = respond, start  # type: ignore[method-assign]
+        gc.callbacks.remove(count)
+    return times, spent[0] / dialogues, full[0]
 
 
 def line(name: str, objects: int, times: list[float]) -> dict[str, object]:
@@ -124,10 +179,18 @@ def line(name: str, objects: int, times: list[float]) -> dict[str, object]:
             "p99_s": p99, "runs": len(ordered)}
 
 
+def meets_targets(result: dict[str, object]) -> bool:
+    """Issue 3: median < 10 ms and p99 < 50 ms per turn."""
+    return result["median_s"] < 0.010 and result["p99_s"] < 0.050  # type: ignore[operator]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repetitions")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="wall clock (default) or this process's CPU time")
     args = parser.parse_args()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     repeats = 3 if args.quick else 15
     ok = True
     for objects, build, scripts in ((12, flat_world, FLAT_SCRIPTS),
@@ -136,13 +199,23 @@ def main() -> int:
         measure(kb, beliefs, scripts, "hdc", 1)  # warm-up: imports, query compilation
         pooled: list[float] = []
         for policy in ("hdc", "ba-hdc"):
-            times = measure(kb, beliefs, scripts, policy, repeats)
+            times = measure(kb, beliefs, scripts, policy, repeats, clock)
             pooled += times
             print(json.dumps(line(f"turn_{policy}", objects, times)), flush=True)
         result = line("turn", objects, pooled)
         print(json.dumps(result), flush=True)
         if objects == 12:
-            ok = result["median_s"] < 0.010 and result["p99_s"] < 0.050  # type: ignore[operator]
+            ok = meets_targets(result)
+    pooled = []
+    for policy in ("hdc", "ba-hdc"):
+        times, per_dialogue, full_gcs = simulated(policy, 60 if args.quick else 300, clock)
+        pooled += times
+        result = {**line(f"simulated_{policy}", 12, times),
+                  "ms_per_dialogue": round(1000 * per_dialogue, 3), "full_gcs": full_gcs}
+        print(json.dumps(result), flush=True)
+    result = line("simulated", 12, pooled)
+    print(json.dumps(result), flush=True)
+    ok = ok and meets_targets(result)
     return 0 if ok else 1
 
 

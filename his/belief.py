@@ -50,14 +50,14 @@ from __future__ import annotations
 import heapq
 import itertools
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from his import history as hist
 from his.acts import DialogueAct, NBest
 from his.config import DialogueConfig
 from his.history import History
 from his.matching import Matcher
-from his.partitions import Partition, SortKey, root
+from his.partitions import Partition, SortKey, Split, root
 from his.taskmodel import DESTINATION, OBJECT, TASK, TaskModel
 
 _UNSEEN = object()
@@ -94,43 +94,40 @@ class GoalPrior:
         self._slot_index = {s.name: i for i, s in enumerate(self._object_slots)}
         self._kinds = {name: slot.kind for name, slot in model.slots.items()}
         self._masses: dict[Partition, float] = {}
-        self._volumes: dict[Partition, tuple[tuple[float, ...], float]] = {}
+        self._volumes: dict[Partition, tuple[float, ...]] = {}
         self._generation = -1
+        self._total = 1
 
     def forget(self) -> None:
         """Drop the cached masses (a new dialogue: its partitions are new ones)."""
         self._masses = {}
         self._volumes = {}
 
-    def _ontology_volume(self, partition: Partition) -> tuple[tuple[float, ...], float]:
-        """The uniform volume of each object slot, and their product (the ontology volume,
-        multiplied in slot order); a partition split from a known one differs from it in the
-        split slot's factor only."""
+    def _factors(self, partition: Partition) -> tuple[float, ...]:
+        """The uniform volume of each object slot (their product, in slot order, is the
+        ontology volume); a partition split from another differs from it in the split slot's
+        factor only."""
         found = self._volumes.get(partition)
         if found is not None:
             return found
         parent = partition.split_from
-        known = None if parent is None else self._volumes.get(parent)
-        if known is not None:
+        if parent is not None:  # from the parent's (worked out first if need be)
+            known = self._volumes.get(parent) or self._factors(parent)
             slot = partition.lineage[-1].slot
             index = self._slot_index.get(slot)
             if index is None:
-                self._volumes[partition] = known
-                return known
-            _, n, functional = self._object_slot_sizes[index]
-            factor = self._volume_of(partition, slot, n, functional)
-            factors = known[0]
-            factors = (*factors[:index], factor, *factors[index + 1:])
+                found = known
+            else:
+                _, n, functional = self._object_slot_sizes[index]
+                factor = self._volume_of(partition, slot, n, functional)
+                found = (*known[:index], factor, *known[index + 1:])
         else:
             volume_of = self._volume_of
-            factors = tuple(
+            found = tuple(
                 volume_of(partition, name, n, functional)
                 for name, n, functional in self._object_slot_sizes
             )
-        volume = 1.0
-        for factor in factors:
-            volume *= factor
-        found = self._volumes[partition] = (factors, volume)
+        self._volumes[partition] = found
         return found
 
     def _volume(self, partition: Partition, slot_name: str) -> float:
@@ -153,18 +150,20 @@ class GoalPrior:
         if self._generation != matcher.generation:
             self._masses = {}
             self._generation = matcher.generation
-        found = self._masses.get(partition)
+            self._total = max(1, len(matcher.universe))
+        masses = self._masses
+        found = masses.get(partition)
         if found is not None:
             return found
-        total = max(1, len(matcher.universe))
         if self.belief_aware:  # she describes from her beliefs: what fits in either view
             matching = matcher.either_mask(partition)
         else:
             matching = matcher.mask(partition)
-        share = matching.bit_count() / total
-        volume = self._ontology_volume(partition)[1]
-        found = (1.0 - self.smoothing) * share + self.smoothing * volume
-        self._masses[partition] = found
+        share = matching.bit_count() / self._total
+        volume = 1.0
+        for factor in self._volumes.get(partition) or self._factors(partition):
+            volume *= factor
+        found = masses[partition] = (1.0 - self.smoothing) * share + self.smoothing * volume
         return found
 
     def split_ratio(self, yes: Partition, no: Partition, slot: str) -> float:
@@ -251,41 +250,72 @@ class ObservationModel:
         accepted: str | None,
     ) -> float:
         """M(u, p, a_m), a product of 1s and εs."""
+        return self.prepare(act, system_act, accepted)(partition)
+
+    def prepare(
+        self, act: DialogueAct, system_act: DialogueAct | None, accepted: str | None
+    ) -> Callable[[Partition], float]:
+        """`likelihood` for one reading and system act, as a function of the partition:
+        what does not depend on the partition is worked out once for every partition."""
         eps = self.epsilon
-        m = 1.0
-        for slot, value, negated in self.items(act):
-            relation = partition.relation(slot, value)
-            if relation == "open":
-                continue
-            if (relation == "yes") == negated:
-                m *= eps
-            elif slot == DESTINATION and not negated and value != self.matcher.user:
-                # a destination other than her means a move: a bring has none
-                task = partition.value(TASK)
-                if task is not None and not self.model.needs_destination(task):
-                    m *= eps
+        user = self.matcher.user
+        needs_destination = self.model.needs_destination
+        items = [
+            (slot, value, negated, slot == DESTINATION and not negated and value != user)
+            for slot, value, negated in self.items(act)
+        ]
+        kind = act.type
+        proposals: list[tuple[str, str]] = []
+        rule = None
         if system_act is not None:
             proposals = [
                 (s, v) for s, v in hist.proposed_items(system_act, OBJECT)
                 if self.model.accepts(s, v)
             ]
-            kind = act.type
             if system_act.type in ("confirm", "confreq", "offer"):
-                held = [partition.relation(s, v) == "yes" for s, v in proposals]
                 if kind == "affirm":
-                    m *= eps ** sum(1 for h in held if not h)
-                elif kind in ("negate", "reqalts") and held and all(held):
-                    m *= eps
+                    rule = "affirm"
+                elif kind in ("negate", "reqalts"):
+                    rule = "all-held"
             elif system_act.type == "select" and kind in ("negate", "reqalts"):
-                if any(partition.relation(s, v) == "yes" for s, v in hist.alternatives(system_act)):
-                    m *= eps
+                rule = "select"
             elif system_act.type == "inform" and kind in ("negate", "reqalts"):
-                # "the brown book is on the kitchen table" - "no": not that one
-                if proposals and all(partition.relation(s, v) == "yes" for s, v in proposals):
+                rule = "inform"
+        alternatives = hist.alternatives(system_act) if rule == "select" else ()
+
+        def m_of(partition: Partition) -> float:
+            relation = partition.relation
+            m = 1.0
+            for slot, value, negated, elsewhere in items:
+                related = relation(slot, value)
+                if related == "open":
+                    continue
+                if (related == "yes") == negated:
                     m *= eps
-        if accepted is not None and partition.relation(OBJECT, accepted) != "yes":
-            m *= eps
-        return m
+                elif elsewhere:
+                    # a destination other than her means a move: a bring has none
+                    task = partition.value(TASK)
+                    if task is not None and not needs_destination(task):
+                        m *= eps
+            if rule == "affirm":
+                held = [relation(s, v) == "yes" for s, v in proposals]
+                m *= eps ** sum(1 for h in held if not h)
+            elif rule == "all-held":
+                held = [relation(s, v) == "yes" for s, v in proposals]
+                if held and all(held):
+                    m *= eps
+            elif rule == "select":
+                if any(relation(s, v) == "yes" for s, v in alternatives):
+                    m *= eps
+            elif rule == "inform":
+                # "the brown book is on the kitchen table" - "no": not that one
+                if proposals and all(relation(s, v) == "yes" for s, v in proposals):
+                    m *= eps
+            if accepted is not None and relation(OBJECT, accepted) != "yes":
+                m *= eps
+            return m
+
+        return m_of
 
 
 class BeliefState:
@@ -300,9 +330,10 @@ class BeliefState:
     its history, each an index into this dialogue's registry of them (`Key`). A turn touches
     every hypothesis several times (split, merge, observe, prune), and ints hash and compare
     in C, where partitions and histories would call Python code each time. The partitions of
-    a dialogue are the nodes of one tree (`Partition.split` returns the same children each
-    time, `parent` and `sibling` the linked nodes), so each is one object, registered by
-    identity when it is split off; histories are registered by their content.
+    a dialogue are the nodes of one tree (splitting a partition twice on the same item gives
+    the same children), so each is one object, registered by identity when it is split off,
+    with the indices of its parent and sibling; histories are registered by their content.
+    The registries live as long as the dialogue (`reset` drops them).
     """
 
     def __init__(self, model: TaskModel, matcher: Matcher, config: DialogueConfig) -> None:
@@ -322,7 +353,12 @@ class BeliefState:
         self._part_ids: dict[int, int] = {}  # id(partition) -> index; _parts keeps them alive
         self._histories: list[History] = []
         self._history_ids: dict[tuple[tuple[tuple[str, str], ...], frozenset[str]], int] = {}
-        self._children: dict[tuple[int, str, str], tuple[int, int] | None] = {}
+        # (slot, value) -> partition -> the index of its child slot=value (the one of
+        # slot!=value is the next), or -1 when the partition decides the item
+        self._children: dict[tuple[str, str], dict[int, int]] = {}
+        self._up: list[int] = []  # the index of each partition's parent (-1: the root)
+        self._twin: list[int] = []  # the index of each partition's sibling (-1: the root)
+        self._positive: list[bool] = []  # whether its last split is positive (the root: no)
         self._hyps: dict[Key, float] = {
             (self._part_id(root(self._functional)), 0, self._history_id(History())): 1.0
         }
@@ -336,11 +372,14 @@ class BeliefState:
             self._acts.append(act)
         return found
 
-    def _part_id(self, partition: Partition) -> int:
+    def _part_id(self, partition: Partition, up: int = -1, twin: int = -1) -> int:
         found = self._part_ids.get(id(partition))
         if found is None:
             found = self._part_ids[id(partition)] = len(self._parts)
             self._parts.append(partition)
+            self._up.append(up)
+            self._twin.append(twin)
+            self._positive.append(bool(partition.lineage) and partition.lineage[-1].positive)
         return found
 
     def _find(self, partition: Partition) -> int | None:
@@ -426,9 +465,9 @@ class BeliefState:
             self._split_all(slot, value)
             if self.n_partitions > 2 * self.config.max_partitions:
                 self._merge_down(self.config.max_partitions)
-        grouped: dict[tuple[int, int], float] = defaultdict(float)
+        grouped: dict[tuple[int, int], float] = {}
         for (p, _, d), b in self._hyps.items():
-            grouped[(p, d)] += b
+            grouped[(p, d)] = grouped.get((p, d), 0.0) + b
         accepted = {act: self.observation.accepts(act, system_act) for act, _ in weighted}
         ids = {act: self._act_id(act) for act, _ in weighted}
         acts = [act for act, _ in weighted]
@@ -445,14 +484,18 @@ class BeliefState:
         # a few items (and its task): partitions that agree on those share both, so each is
         # computed once per such signature (and per history), not per hypothesis.
         relevant = self._relevant_items(system_act, acts, acceptances)
-        likelihood = self.observation.likelihood
+        observe = [
+            self.observation.prepare(act, system_act, thing)
+            for act, thing in zip(acts, acceptances, strict=True)
+        ]
         parts, histories, content_id = self._parts, self._histories, self._content_id
         signatures: dict[tuple[str | None, ...], int] = {}
         of_partition: dict[int, int] = {}
         likelihoods: list[list[float]] = []
         relations: list[dict[tuple[str, str], str]] = []
-        successors: dict[tuple[int, int], list[int]] = {}
-        new: dict[Key, float] = defaultdict(float)
+        successors: dict[tuple[int, int], list[tuple[int, int, float, float]]] = {}
+        new: dict[Key, float] = {}
+        get = new.get
         for (p, d), b in grouped.items():
             sid = of_partition.get(p)
             if sid is None:
@@ -462,22 +505,21 @@ class BeliefState:
                 sid = signatures.get(signature)
                 if sid is None:
                     sid = signatures[signature] = len(likelihoods)
-                    likelihoods.append([
-                        likelihood(act, partition, system_act, thing)
-                        for act, thing in zip(acts, acceptances, strict=True)
-                    ])
+                    likelihoods.append([m_of(partition) for m_of in observe])
                     relations.append(dict(zip(relevant, related, strict=True)))
                 of_partition[p] = sid
             nexts = successors.get((d, sid))
-            if nexts is None:
+            if nexts is None:  # (reading, next history, confidence, M) of each reading
                 history, relation = histories[d], relations[sid]
                 nexts = successors[(d, sid)] = []
-                for t in transitions:
+                for t, uid, confidence, m in zip(transitions, uids, confidences,
+                                                 likelihoods[sid], strict=True):
                     after = t.content(history, relation)
-                    nexts.append(d if after is None else content_id(*after))
-            for uid, d2, confidence, m in zip(uids, nexts, confidences, likelihoods[sid],
-                                              strict=True):
-                new[(p, uid, d2)] += b * confidence * m
+                    d2 = d if after is None else content_id(*after)
+                    nexts.append((uid, d2, confidence, m))
+            for uid, d2, confidence, m in nexts:
+                key = (p, uid, d2)
+                new[key] = get(key, 0.0) + b * confidence * m
         norm = sum(new.values())
         if norm <= 0:  # cannot happen with epsilon > 0; keep the old belief rather than divide
             return
@@ -521,33 +563,40 @@ class BeliefState:
                 weight[(slot, value)] = weight.get((slot, value), 0.0) + confidence
         return sorted(weight, key=lambda k: (-weight[k], k))
 
-    def _split(self, p: int, slot: str, value: str) -> tuple[int, int] | None:
-        """The ids of a partition's children on ``slot=value`` (None: it decides it)."""
-        key = (p, slot, value)
-        found = self._children.get(key, _UNSEEN)
-        if found is _UNSEEN:
-            children = self._parts[p].split(slot, value)
-            found = None if children is None else (
-                self._part_id(children[0]), self._part_id(children[1])
-            )
-            self._children[key] = found
-        return found  # type: ignore[return-value]
+    def _split(self, p: int, splits: tuple[Split, Split], known: dict[int, int]) -> int:
+        """The index of a partition's child ``slot=value`` (``slot!=value`` is the next
+        index), or -1 when the partition decides the item; ``known`` are the children of
+        the partitions split on the item before."""
+        found = known.get(p)
+        if found is None:
+            split = splits[0]
+            children = self._parts[p].split(split.slot, split.value, splits)
+            if children is None:
+                found = -1
+            else:
+                n = len(self._parts)
+                found = self._part_id(children[0], p, n + 1)
+                self._part_id(children[1], p, n)
+            known[p] = found
+        return found
 
     def _split_all(self, slot: str, value: str) -> None:
         hyps: dict[Key, float] = {}
         ratios: dict[int, tuple[int, int, float, float] | None] = {}
         split_ratio = self.prior.split_ratio
         parts = self._parts
+        splits = (Split(slot, value, True), Split(slot, value, False))
+        known = self._children.setdefault((slot, value), {})
         get = hyps.get
         for key, b in self._hyps.items():
             p = key[0]
             entry = ratios.get(p, _UNSEEN)
             if entry is _UNSEEN:
-                children = self._split(p, slot, value)
-                if children is None:
+                yes = self._split(p, splits, known)
+                if yes < 0:
                     entry = None
                 else:
-                    yes, no = children
+                    no = yes + 1
                     r = split_ratio(parts[yes], parts[no], slot)
                     entry = (yes, no, r, 1.0 - r)
                 ratios[p] = entry
@@ -596,35 +645,33 @@ class BeliefState:
             mass[p] += b
         if len(mass) <= cap:
             return
-        parts, part_id = self._parts, self._part_id
-        heap: list[tuple[float, SortKey, int, int, int]] = []
+        parts, up, twin, positive = self._parts, self._up, self._twin, self._positive
         counter = itertools.count()
+        # the pairs of sibling leaves; a heap of unique entries (the counter) pops in the
+        # same order however it was built
+        heap = [
+            (b + mass[s], SortKey(parts[p]), next(counter), p, s)
+            for p, b in list(mass.items())
+            if positive[p] and (s := twin[p]) in mass
+        ]
+        heapq.heapify(heap)
 
         def push(p: int) -> None:
-            partition = parts[p]
-            sibling = partition.sibling()
-            if sibling is None:
+            s = twin[p]
+            if s < 0 or s not in mass:
                 return
-            s = self._part_ids.get(id(sibling))
-            if s is None or s not in mass:
-                return
-            yes, no = (p, s) if partition.lineage[-1].positive else (s, p)
+            yes, no = (p, s) if positive[p] else (s, p)
             entry = (mass[yes] + mass[no], SortKey(parts[yes]), next(counter), yes, no)
             heapq.heappush(heap, entry)
 
-        for p in list(mass):
-            lineage = parts[p].lineage
-            if lineage and lineage[-1].positive:
-                push(p)
         replaced: dict[int, int] = {}
         while len(mass) > cap and heap:
             _, _, _, yes, no = heapq.heappop(heap)
             if yes not in mass or no not in mass:
                 continue
-            parent = parts[yes].parent()
-            if parent is None:  # the root has no sibling: cannot happen
+            q = up[yes]
+            if q < 0:  # the root has no sibling: cannot happen
                 break
-            q = part_id(parent)
             mass[q] = mass.pop(yes) + mass.pop(no)
             replaced[yes] = replaced[no] = q
             push(q)

@@ -159,6 +159,7 @@ class Matcher:
         # computed yet); one record per partition keeps a turn's look-ups few
         self._nodes: dict[Partition, list[int | None]] = {}
         self._other_views: dict[str, dict[Partition, int]] = {}
+        self._descriptions: dict[Partition, Description] = {}
         self._known_mask: int | None = None
 
     def changed(self, agent: str) -> None:
@@ -317,15 +318,23 @@ class Matcher:
         return found
 
     def _fill(self, partition: Partition, index: int, view: str) -> int:
+        """The mask of one view (``index`` in the node) from the parent's, which is filled
+        first if need be (a partition split off by a task or destination split, which needs
+        no matching, has none yet): one operation per level instead of the whole algebra."""
         parent = partition.split_from
-        if parent is not None:
-            parent_node = self._nodes.get(parent)
-            known = None if parent_node is None else parent_node[index]
-            if known is not None:
-                result = self._derived(partition, known, partition.lineage[-1], view)
-                if result is not None:
-                    return result
-        return self._scratch(partition, view)
+        if parent is None:
+            return self._scratch(partition, view)
+        if partition.lineage[-1].slot == OBJECT and partition.lineage[-1].positive:
+            return self._scratch(partition, view)  # the identity starts afresh
+        nodes = self._nodes
+        parent_node = nodes.get(parent)
+        if parent_node is None:
+            parent_node = nodes[parent] = [None, None, None]
+        known = parent_node[index]
+        if known is None:
+            known = parent_node[index] = self._fill(parent, index, view)
+        result = self._derived(partition, known, partition.lineage[-1], view)
+        return self._scratch(partition, view) if result is None else result
 
     def _other_mask(self, partition: Partition, view: str) -> int:
         cache = self._other_views.setdefault(view, {})
@@ -381,6 +390,12 @@ class Matcher:
     def description(self, partition: Partition) -> Description:
         """The partition's object description as a `kb.Description` (type exclusions and the
         identity are applied by `match` on top of it)."""
+        found = self._descriptions.get(partition)
+        if found is None:
+            found = self._descriptions[partition] = self._description(partition)
+        return found
+
+    def _description(self, partition: Partition) -> Description:
         types = partition.positive(TYPE)
         attributes = {a: partition.value(a) for a in sorted(self._attributes) if partition.value(a)}
         relations = tuple(

@@ -16,6 +16,7 @@ without leaving part of the goal space uncovered (pruning by deletion would).
 from __future__ import annotations
 
 import bisect
+import operator
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Literal
@@ -24,6 +25,8 @@ Relation = Literal["yes", "no", "open"]
 
 _EMPTY: frozenset[str] = frozenset()
 _ROOT_HASH = hash("his.partitions.root")
+_ORDER = operator.attrgetter("slot", "value", "positive")
+"""The order of `Split` (its fields in turn), as a key function (computed in C)."""
 
 
 @dataclass(frozen=True, order=True, slots=True)
@@ -51,17 +54,15 @@ class Partition:
         functional: slot name → whether the slot takes one value at most (the task model's);
             a functional slot with a positive value rules out every other value.
 
-    A partition links to the partitions it was split into, its parent and its sibling once
-    they were asked for, so that the tree a dialogue grows is built once: a split that comes
-    back after a merge returns the very same objects (and every cache keyed by them hits),
-    and the pruning walks the tree without building new partitions. The links are not part
-    of the identity (equality and hash are the lineage's) and are not pickled.
+    A partition built by `split` keeps a link to the partition it was split from (its
+    `split_from`), so that what is derived from a partition (its matches, its prior) is
+    derived from its parent's with one step, and its constraints and sort key are the
+    parent's plus one split. The link only points up the tree: partitions form no reference
+    cycles and are freed as soon as they are dropped, not by the garbage collector. It is not
+    part of the identity (equality and hash are the lineage's) and is not pickled.
     """
 
-    __slots__ = (
-        "lineage", "_functional", "_pos", "_neg", "_hash", "_key", "_sorted", "_children",
-        "_parent", "_sibling",
-    )
+    __slots__ = ("lineage", "_functional", "_pos", "_neg", "_hash", "_key", "_sorted", "_parent")
 
     def __init__(self, lineage: tuple[Split, ...] = (), functional: frozenset[str] = frozenset()):
         self.lineage = lineage
@@ -77,10 +78,8 @@ class Partition:
         self._neg = neg
         self._hash = h
         self._key: str | None = None
-        self._sorted: tuple[tuple[tuple[str, str, bool], str], ...] | None = None
-        self._children: dict[tuple[str, str], tuple[Partition, Partition]] | None = None
+        self._sorted: tuple[Split, ...] | None = None
         self._parent: Partition | None = None
-        self._sibling: Partition | None = None
 
     def _child(self, split: Split) -> Partition:
         """``self`` with one more split, built from this partition's constraints (not from
@@ -100,9 +99,7 @@ class Partition:
         child._hash = hash((self._hash, split.slot, split.value, split.positive))
         child._key = None
         child._sorted = None
-        child._children = None
         child._parent = self
-        child._sibling = None
         return child
 
     def __reduce__(self) -> tuple[type, tuple[tuple[Split, ...], frozenset[str]]]:
@@ -131,22 +128,21 @@ class Partition:
     def key(self) -> str:
         """A stable sort key (the sorted constraints), for deterministic orders."""
         if self._key is None:
-            self._key = " & ".join(text for _, text in self._sorted_splits()) or "any goal"
+            self._key = " & ".join([str(s) for s in self._sorted_splits()]) or "any goal"
         return self._key
 
-    def _sorted_splits(self) -> tuple[tuple[tuple[str, str, bool], str], ...]:
-        """The splits in `Split` order, each with its text (a child inserts its last split
-        into its parent's, when the parent has them)."""
+    def _sorted_splits(self) -> tuple[Split, ...]:
+        """The splits in `Split` order (a child inserts its last split into its parent's,
+        when the parent has them)."""
         found = self._sorted
         if found is None:
             parent = self._parent
             if parent is not None and parent._sorted is not None:
-                split = self.lineage[-1]
                 items = list(parent._sorted)
-                bisect.insort(items, ((split.slot, split.value, split.positive), str(split)))
+                bisect.insort(items, self.lineage[-1], key=_ORDER)
                 found = tuple(items)
             else:
-                found = tuple(sorted(((s.slot, s.value, s.positive), str(s)) for s in self.lineage))
+                found = tuple(sorted(self.lineage, key=_ORDER))
             self._sorted = found
         return found
 
@@ -190,23 +186,20 @@ class Partition:
         return "open"
 
     # ------------------------------------------------------------------ tree operations
-    def split(self, slot: str, value: str) -> tuple[Partition, Partition] | None:
+    def split(
+        self, slot: str, value: str, splits: tuple[Split, Split] | None = None
+    ) -> tuple[Partition, Partition] | None:
         """The two children ``self ∧ slot=value`` and ``self ∧ slot≠value``, or None when the
-        partition already decides the item."""
-        children = self._children
-        if children is not None:
-            found = children.get((slot, value))
-            if found is not None:
-                return found
+        partition already decides the item.
+
+        ``splits`` are the two `Split` steps to use (``slot=value`` and ``slot!=value``), so
+        that every partition split on one item shares them.
+        """
         if self.relation(slot, value) != "open":
             return None
-        yes = self._child(Split(slot, value, True))
-        no = self._child(Split(slot, value, False))
-        yes._sibling, no._sibling = no, yes
-        if children is None:
-            children = self._children = {}
-        children[(slot, value)] = (yes, no)
-        return yes, no
+        if splits is None:
+            splits = (Split(slot, value, True), Split(slot, value, False))
+        return self._child(splits[0]), self._child(splits[1])
 
     def dropping(self, slots: frozenset[str]) -> Partition:
         """The partition without its constraints on some slots (a relaxation: "a brown book"
@@ -220,13 +213,12 @@ class Partition:
 
     def sibling(self) -> Partition | None:
         """The partition split off together with this one (None for the root)."""
-        if self._sibling is not None:
-            return self._sibling
         if not self.lineage:
             return None
-        sibling = Partition((*self.lineage[:-1], self.lineage[-1].flipped()), self._functional)
-        self._sibling = sibling
-        return sibling
+        parent = self._parent
+        if parent is not None:
+            return parent._child(self.lineage[-1].flipped())
+        return Partition((*self.lineage[:-1], self.lineage[-1].flipped()), self._functional)
 
     def parent(self) -> Partition | None:
         """The partition this one was split from (None for the root)."""

@@ -24,6 +24,7 @@ gesture and the N-best list the manager received, then the execution and the out
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import sys
@@ -175,6 +176,10 @@ class DialogueRunner:
         if self.policy.belief_aware and not dialogue.belief_aware:
             dialogue = replace(dialogue, belief_aware=True)
         self.dialogue_config = dialogue
+        # The played world is ~10^5 long-lived objects that every full garbage collection would
+        # scan again (40-120 ms pauses, the p99 of a turn); moving them out of the collector's
+        # generations keeps collections to what each dialogue allocates.
+        gc.freeze()
 
     # ------------------------------------------------------------------ components
     def channel(self, error_rate: float) -> Channel:
