@@ -15,6 +15,15 @@ from dataclasses import asdict, dataclass, fields
 from his.errors import DialogueError
 
 
+def strict_from_dict(cls: type, data: dict[str, object], error: type[Exception]):
+    """Rebuild a config dataclass from `asdict` output, refusing unknown keys with ``error``
+    (a saved file written by another version must not be half-read silently)."""
+    unknown = sorted(set(data) - {f.name for f in fields(cls)})
+    if unknown:
+        raise error(f"{cls.__name__}: unknown field(s) {', '.join(unknown)}")
+    return cls(**data)
+
+
 @dataclass(frozen=True)
 class DialogueConfig:
     """How the HIS belief is kept and how the handcrafted rules read it.
@@ -111,8 +120,4 @@ class DialogueConfig:
     @classmethod
     def from_dict(cls, data: dict[str, object]) -> DialogueConfig:
         """The inverse of `as_dict`; unknown keys are an error, not silently ignored."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise DialogueError(f"DialogueConfig: unknown field(s) {', '.join(unknown)}")
-        return cls(**data)  # type: ignore[arg-type]
+        return strict_from_dict(cls, data, DialogueError)

@@ -32,8 +32,9 @@ The defaults are those of the literature where it gives one (spec/dialogue.md):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 
+from his.config import strict_from_dict
 from his.errors import PolicyError
 
 PROCESS_NOISE_KINDS = ("additive", "multiplicative")
@@ -105,11 +106,7 @@ class KTDConfig:
     @classmethod
     def from_dict(cls, data: dict[str, object]) -> KTDConfig:
         """The inverse of `as_dict`; unknown keys are an error, not silently ignored."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise PolicyError(f"KTDConfig: unknown field(s) {', '.join(unknown)}")
-        return cls(**data)  # type: ignore[arg-type]
+        return strict_from_dict(cls, data, PolicyError)
 
 
 def _is_number(value: object) -> bool:
