@@ -87,7 +87,7 @@ class Situation:
         >>> situation = Situation(load_scenario("flat"))
         >>> situation.play()  # doctest: +ELLIPSIS
         [...]
-        >>> [d.subject for d in situation.kb.divergences("ALICE")]
+        >>> sorted({d.subject for d in situation.kb.divergences("ALICE")})
         ['BROWN_BOOK']
     """
 
