@@ -17,18 +17,13 @@ list.
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 from pathlib import Path
 
 import owlready2
 from rdflib import Graph
 
-try:
-    import ontology
-except ModuleNotFoundError:  # run from a source checkout that is not installed (pip install .)
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    import ontology
+import ontology
 
 BAHIS, CORE_FILE, ORO, Kind, load_domain = (
     ontology.BAHIS, ontology.CORE_FILE, ontology.ORO, ontology.Kind, ontology.load_domain
