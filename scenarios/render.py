@@ -117,7 +117,9 @@ def render_floor_plan(situation: Situation, out: str | Path, agent: str | None =
         title += f" — dashed: where {agent} believes objects are"
     ax.set_title(title, fontsize=10)
     ax.set_aspect("equal")
-    ax.autoscale_view()
+    rooms = situation.scenario.rooms
+    ax.set_xlim(min(r.min_xy[0] for r in rooms) - 0.3, max(r.max_xy[0] for r in rooms) + 0.3)
+    ax.set_ylim(min(r.min_xy[1] for r in rooms) - 0.3, max(r.max_xy[1] for r in rooms) + 0.5)
     ax.axis("off")
     out.parent.mkdir(parents=True, exist_ok=True)
     handle, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".png")
