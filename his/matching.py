@@ -344,14 +344,8 @@ class Matcher:
         return found
 
     def either_mask(self, partition: Partition) -> int:
-        """``mask(partition) | user_mask(partition)``: what fits in either view."""
-        node = self._nodes.get(partition)
-        if node is None:
-            node = self._nodes[partition] = [None, None, None]
-        user = node[2]
-        if user is None:
-            user = self._user_mask(partition, node)
-        return node[0] | user  # type: ignore[operator]
+        """What fits in either view (the robot's, or the user's as `user_mask` reads it)."""
+        return self.mask(partition) | self.user_mask(partition)
 
     def _derived(self, partition: Partition, parent: int, split: Split, view: str) -> int | None:
         """`mask` of a partition from its parent's and its last split; None when a positive

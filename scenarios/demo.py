@@ -33,13 +33,14 @@ def locations_table(situation: Situation) -> str:
     """Where every agent believes each movable object is ("?" when a human holds no belief)."""
     kb = situation.kb
     agents = [situation.robot, *situation.humans]
+    known_by = {human: kb.known_subjects(human) for human in situation.humans}
     rows = []
     for obj in kb.individuals(Kind.MOVABLE):
         row = [obj]
         for agent in agents:
             facts = kb.facts_about(agent, obj)
             where = [f"{rel} {value}" for rel, value in facts if rel in LOCATION_RELATIONS]
-            known = agent == situation.robot or obj in kb.known_subjects(agent)
+            known = agent == situation.robot or obj in known_by[agent]
             row.append(", ".join(where) if where else ("(withdrawn)" if known else "?"))
         rows.append(row)
     return table(["object", *agents], rows)

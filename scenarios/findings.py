@@ -115,13 +115,18 @@ def _ends_reason(result: EvaluationResult, a: str, b: str, kind: str) -> str:
     return f"{kind.upper()} dialogues of {a} vs {b} ended: " + ", ".join(parts)
 
 
+def _aware_pairs(result: EvaluationResult) -> list[tuple[str, str]]:
+    """(belief-aware, non-aware) configuration pairs present in the result."""
+    return [(a, b) for a, b in (("BA-HDC", "HDC"), ("BA-LEARNT", "LEARNT"))
+            if a in result.main and b in result.main]
+
+
 def finding_fb(result: EvaluationResult) -> Finding:
     """Finding 1: on FB tasks belief awareness helps (higher success, about a turn shorter),
     for the handcrafted and the learnt policies."""
     lines, data, reasons = [], {}, []
     hits = partial = 0
-    pairs = [(a, b) for a, b in (("BA-HDC", "HDC"), ("BA-LEARNT", "LEARNT"))
-             if a in result.main and b in result.main]
+    pairs = _aware_pairs(result)
     for a, b in pairs:
         d = _pair(result, a, b, "fb")
         lines.append(_pair_line(a, b, "fb", d))
@@ -143,8 +148,7 @@ def finding_classic(result: EvaluationResult) -> Finding:
     """Finding 2: on CLASSIC tasks belief awareness costs nothing (inside the CIs)."""
     lines, data, reasons = [], {}, []
     hits = 0
-    pairs = [(a, b) for a, b in (("BA-HDC", "HDC"), ("BA-LEARNT", "LEARNT"))
-             if a in result.main and b in result.main]
+    pairs = _aware_pairs(result)
     for a, b in pairs:
         d = _pair(result, a, b, "classic")
         lines.append(_pair_line(a, b, "classic", d))
