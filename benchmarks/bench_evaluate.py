@@ -28,10 +28,12 @@ def dialogues(config: EvaluationConfig) -> dict[str, int]:
     """How many dialogues of each sort the run has."""
     others = sum(1 for r in config.error_rates if r != config.error_rate)
     curve = min(config.curve_test_dialogues, config.per_seed) * (len(config.points) - 1)
-    return {"test": 6 * config.per_seed * config.seeds,
+    control = 1 if config.control else 0
+    return {"test": (6 + control) * config.per_seed * config.seeds,
             "sweep": 6 * config.sweep_per_seed * config.seeds * others,
             "curve_test": 2 * curve * config.seeds,
-            "training": 2 * config.curve_dialogues * config.seeds}
+            "training": (2 * config.curve_dialogues + control * config.protocol_length)
+            * config.seeds}
 
 
 def main() -> None:
@@ -54,7 +56,8 @@ def main() -> None:
     }
     if args.repeat:
         again = evaluate("flat", config=config, progress=False)
-        line["same_table"] = again.as_json()["configs"] == result.as_json()["configs"]
+        line["same_table"] = all(again.as_json()[k] == result.as_json()[k]
+                                 for k in ("configs", "bounds", "control"))
     print(json.dumps(line), flush=True)
 
 

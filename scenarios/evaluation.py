@@ -29,15 +29,19 @@ CONFIGS = ("HDC", "BA-HDC", "LEARNT", "BA-LEARNT")
 BOUNDS = ("ORACLE", "RANDOM")
 """The sanity bounds on the same users."""
 LEARNT_CONFIGS = ("LEARNT", "BA-LEARNT")
+CONTROL = "LEARNT-FB"
+"""A control beyond the study: the non-aware LEARNT learner given BA-LEARNT's schedule (its 20
+adaptation dialogues are false-belief ones). It separates what LEARNT's training data cause
+(the protocol shows LEARNT no false-belief task) from what a non-aware summary state allows."""
 METRICS = ("avg_reward", "length", "success_rate")
 
 POLICY_NAMES: Mapping[str, str] = MappingProxyType({
     "HDC": "hdc", "BA-HDC": "ba-hdc", "LEARNT": "learnt", "BA-LEARNT": "ba-learnt",
-    "ORACLE": "oracle", "RANDOM": "random"})
+    CONTROL: "learnt", "ORACLE": "oracle", "RANDOM": "random"})
 """Configuration -> policy name."""
 BELIEF_AWARE: Mapping[str, bool] = MappingProxyType({
-    "HDC": False, "BA-HDC": True, "LEARNT": False, "BA-LEARNT": True, "ORACLE": True,
-    "RANDOM": True})
+    "HDC": False, "BA-HDC": True, "LEARNT": False, "BA-LEARNT": True, CONTROL: False,
+    "ORACLE": True, "RANDOM": True})
 """Configuration -> whether it runs on a belief-aware manager."""
 
 
@@ -81,7 +85,9 @@ class EvaluationConfig:
         test_seed_offset: test run seed = training seed + this.
         workers: worker processes.
         save_policies: with an output directory, save each learnt policy after the protocol
-            (``policies/{learnt,ba-learnt}-seed{S}.npz``).
+            (``policies/{learnt,ba-learnt,learnt-fb}-seed{S}.npz``).
+        control: also train and test `CONTROL` (LEARNT with false-belief adaptation
+            dialogues) for the protocol's length, on the main table's test dialogues.
     """
 
     seeds: int = 5
@@ -100,6 +106,7 @@ class EvaluationConfig:
     test_seed_offset: int = 10_000
     workers: int = 2
     save_policies: bool = False
+    control: bool = True
 
     def __post_init__(self) -> None:
         for name in ("seeds", "test_dialogues", "workers"):
@@ -120,6 +127,8 @@ class EvaluationConfig:
             raise EvaluationError(
                 f"curve-dialogues must be an integer >= {self.protocol_length} (the protocol), "
                 f"got {self.curve_dialogues!r}")
+        if not isinstance(self.control, bool):
+            raise EvaluationError(f"control must be True or False, got {self.control!r}")
         points = self.points
         if any(not _is_int(p) or p < 0 or p > self.curve_dialogues for p in points):
             raise EvaluationError(f"curve points must lie in [0, {self.curve_dialogues}], "
@@ -156,9 +165,15 @@ class EvaluationConfig:
         return seed + self.test_seed_offset
 
     def schedule(self, config: str) -> FBSchedule:
-        """The training schedule of a learnt configuration."""
-        return FBSchedule(self.classic, self.adaptation, adaptation_fb=config == "BA-LEARNT",
+        """The training schedule of a learnt configuration (or of the control)."""
+        return FBSchedule(self.classic, self.adaptation,
+                          adaptation_fb=config in ("BA-LEARNT", CONTROL),
                           after_fb_ratio=self.fb_ratio)
+
+    @property
+    def trained(self) -> tuple[str, ...]:
+        """The configurations this evaluation trains: the learnt ones, and the control."""
+        return (*LEARNT_CONFIGS, CONTROL) if self.control else LEARNT_CONFIGS
 
     def as_dict(self) -> dict[str, object]:
         """The parameters as plain values (in the JSON and the report)."""
@@ -173,7 +188,7 @@ class EvaluationConfig:
                          "users": [p.name for p in EXPERT_PROFILES]},
             "test_users": [p.name for p in TEST_PROFILES],
             "ktd": self.ktd.as_dict(), "test_seed_offset": self.test_seed_offset,
-            "workers": self.workers,
+            "workers": self.workers, "control": self.control,
         }
 
 
@@ -188,7 +203,8 @@ class EvaluationResult:
     Attributes:
         scenario: the scenario's name or path.
         config: the parameters.
-        main: configuration -> seed -> outcomes of the main table's test dialogues.
+        main: configuration -> seed -> outcomes of the main table's test dialogues (the
+            control's too, when run; `names` leaves it out of the study's tables).
         sweep: (configuration, error rate) -> seed -> outcomes (other rates than the main one).
         curves: learnt configuration -> seed -> training dialogues -> outcomes of the curve's
             test dialogues.
@@ -311,6 +327,7 @@ __all__ = [
     "BELIEF_AWARE",
     "BOUNDS",
     "CONFIGS",
+    "CONTROL",
     "LEARNT_CONFIGS",
     "METRICS",
     "POLICY_NAMES",

@@ -11,6 +11,11 @@ of every seed: Student's t for Avg.R and Length, Wilson for SuccR, `scenarios.me
 reflect both test noise and training variance; the findings also give the seed-level view
 (the mean over seeds with a t interval over seeds) and paired differences.
 
+A control beyond the study (`scenarios.evaluation.CONTROL`, ``LEARNT-FB``): the non-aware
+learner trained with BA-LEARNT's schedule (its 20 adaptation dialogues false-belief ones) and
+tested on the same dialogues, so that finding 3's reason can tell what LEARNT's training data
+cost it from what a summary state without d-status allows (``control=False`` leaves it out).
+
 Beyond the study: the same table across semantic error rates (``error_rates``; the policies
 trained once, tested at each rate), and learning curves: the learnt policies are trained on to
 ``curve_dialogues`` (after the protocol's 60, both see the test mix of 30% false-belief tasks)

@@ -1,14 +1,14 @@
 """The experiment's work as independent jobs, run in worker processes.
 
 A job is one training run (a learnt configuration and a seed, trained to the learning curves'
-length, with weight snapshots at the curve points) or one block of test dialogues (a
-configuration, a seed, an error rate, a number of dialogues, and for a learnt configuration
-the weights to act greedily on). Each job is a function of its parameters only: test dialogue
-``i`` of seed ``s`` draws from ``SeedSequence(s + test_seed_offset, spawn_key=(i,))``, learnt
-policies break ties with the dialogue's own stream, and every process resets the world before
-each dialogue; so the results do not depend on how many workers there are nor on the order in
-which jobs finish. Training jobs are queued first; when one finishes, the test jobs of its
-policy are queued.
+length, with weight snapshots at the curve points; the control only to the protocol's length)
+or one block of test dialogues (a configuration, a seed, an error rate, a number of dialogues,
+and for a learnt configuration the weights to act greedily on). Each job is a function of its
+parameters only: test dialogue ``i`` of seed ``s`` draws from
+``SeedSequence(s + test_seed_offset, spawn_key=(i,))``, learnt policies break ties with the
+dialogue's own stream, and every process resets the world before each dialogue; so the results
+do not depend on how many workers there are nor on the order in which jobs finish. Training
+jobs are queued first; when one finishes, the test jobs of its policy are queued.
 
 Each worker process holds one `Bench` (the played scenario and its environments), built once
 by the pool's initializer.
@@ -33,6 +33,7 @@ from scenarios.evaluation import (
     BELIEF_AWARE,
     BOUNDS,
     CONFIGS,
+    CONTROL,
     LEARNT_CONFIGS,
     POLICY_NAMES,
     EvaluationConfig,
@@ -115,20 +116,24 @@ class Bench:
         return job.key, self.test(job)
 
     def train(self, job: _TrainJob) -> TrainingResult:
-        """Train one learnt configuration for one seed to the curves' length."""
+        """Train one learnt configuration for one seed to the curves' length (the control:
+        to the protocol's)."""
         config = self.config
         save: Callable[[int, LearntPolicy], None] | None = None
         if self.policy_dir is not None:
-            path = self.policy_dir / f"{POLICY_NAMES[job.config]}-seed{job.seed}.npz"
+            path = self.policy_dir / f"{job.config.lower()}-seed{job.seed}.npz"
 
             def save(done: int, policy: LearntPolicy, path: Path = path) -> None:
                 if done == config.protocol_length:
                     policy.save(path)
 
-        result = train(self.scenario, POLICY_NAMES[job.config], config.curve_dialogues, job.seed,
-                       fb_schedule=config.schedule(job.config), config=config.ktd,
-                       progress=False, checkpoints=config.points, world=self.world,
-                       on_dialogue=save)
+        control = job.config == CONTROL
+        result = train(self.scenario, POLICY_NAMES[job.config],
+                       config.protocol_length if control else config.curve_dialogues,
+                       job.seed, fb_schedule=config.schedule(job.config), config=config.ktd,
+                       progress=False,
+                       checkpoints=(config.protocol_length,) if control else config.points,
+                       world=self.world, on_dialogue=save)
         return replace(result, policy=None)
 
     def test(self, job: _TestJob) -> list[Outcome]:
@@ -144,7 +149,7 @@ class Bench:
             return OraclePolicy()
         if config == "RANDOM":
             return RandomPolicy()
-        if config in LEARNT_CONFIGS:
+        if config in (*LEARNT_CONFIGS, CONTROL):
             if weights is None:
                 raise EvaluationError(f"{config} needs trained weights")
             return FrozenPolicy(POLICY_NAMES[config], weights, self.config.ktd)()
@@ -166,7 +171,7 @@ def _run_job(job: _TrainJob | _TestJob) -> tuple[tuple[object, ...], object]:
 
 def _jobs_before_training(config: EvaluationConfig) -> list[_TrainJob | _TestJob]:
     jobs: list[_TrainJob | _TestJob] = [_TrainJob(c, s) for s in config.seed_list
-                                        for c in LEARNT_CONFIGS]
+                                        for c in config.trained]
     for name in (*CONFIGS, *BOUNDS):
         if name in LEARNT_CONFIGS:
             continue
@@ -190,6 +195,8 @@ def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
     protocol = config.protocol_length
     weights = result.snapshots[protocol]
     jobs = [_TestJob("main", name, seed, config.error_rate, config.per_seed, protocol, weights)]
+    if name == CONTROL:  # the control is only compared on the main table's dialogues
+        return jobs
     jobs += _sweep_jobs(config, name, seed, weights)
     size = min(config.curve_test_dialogues, config.per_seed)
     if size:
@@ -199,7 +206,9 @@ def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
 
 
 def _cost(job: _TrainJob | _TestJob, config: EvaluationConfig) -> int:
-    return config.curve_dialogues if isinstance(job, _TrainJob) else job.dialogues
+    if isinstance(job, _TrainJob):
+        return config.protocol_length if job.config == CONTROL else config.curve_dialogues
+    return job.dialogues
 
 
 def total_cost(config: EvaluationConfig) -> int:
@@ -208,7 +217,8 @@ def total_cost(config: EvaluationConfig) -> int:
     per_config = config.per_seed + others * config.sweep_per_seed
     curve = min(config.curve_test_dialogues, config.per_seed) * (len(config.points) - 1)
     learnt = config.curve_dialogues + per_config + curve
-    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt)
+    control = config.protocol_length + config.per_seed if config.control else 0
+    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control)
 
 
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
@@ -273,7 +283,8 @@ def assemble(reference: str, config: EvaluationConfig,
         for seed, outcomes in main.get(name, {}).items():
             curves.setdefault(name, {}).setdefault(seed, {})[config.protocol_length] = [
                 o for o in outcomes if o.index < size]
-    ordered = {n: dict(sorted(main[n].items())) for n in (*CONFIGS, *BOUNDS) if n in main}
+    ordered = {n: dict(sorted(main[n].items())) for n in (*CONFIGS, *BOUNDS, CONTROL)
+               if n in main}
     return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed)
 
 

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from scenarios.evaluation import CONTROL
 from scenarios.findings import (
     STUDY,
     STUDY_REWARD,
@@ -260,6 +261,29 @@ def _ends_table(result: EvaluationResult) -> str:
     return _md_table(["config", "task", *ENDS], rows)
 
 
+def _control_section(result: EvaluationResult) -> str:
+    """The control beside the configurations it explains, and its paired differences."""
+    c = result.config
+    names = [n for n in ("HDC", "BA-HDC", "LEARNT", CONTROL) if n in result.main]
+    rows = []
+    for name in names:
+        m = result.metrics(name)
+        rows.append([name, *(f"{_ci(m[k].avg_reward)} / {m[k].length.mean:.2f} / "
+                             f"{m[k].success_rate.mean:.2f}" for k in KINDS)])
+    paired = [f"- {CONTROL} − {b}: " + ", ".join(
+        f"{_LABEL[k]} {_ci(result.paired(CONTROL, b, k))}" for k in KINDS)
+        for b in names if b != CONTROL]
+    return "\n".join([
+        f"Not in the study. {CONTROL} is the non-aware LEARNT learner trained with "
+        f"BA-LEARNT's schedule: {c.classic} classic dialogues, then {c.adaptation} "
+        "false-belief ones, with the same expert users and seeds; tested greedily on the main "
+        "table's dialogues. It tells what LEARNT's training data cost it (the study's protocol "
+        "shows LEARNT no false-belief task) from what a summary state without d-status allows.",
+        "", _md_table(["config", *(f"{_LABEL[k]} Avg.R [CI] / Length / SuccR" for k in KINDS)],
+                      rows),
+        "", "Paired differences of Avg.R (95% CI):", "", *paired])
+
+
 def markdown(result: EvaluationResult, plot: str | None = PLOT,
              examples: dict[str, str] | None = None) -> str:
     """The whole report (``examples``: `failure_examples`)."""
@@ -313,6 +337,9 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
         parts += ["## Learning and the other acceptance checks (issue 5)", ""]
         for f in checks:
             parts += [_finding_md("-", f), ""]
+    if CONTROL in result.main:
+        parts += [f"## A control: LEARNT with false-belief adaptation ({CONTROL})", "",
+                  _control_section(result), ""]
     if c.error_rates:
         parts += ["## Across semantic error rates", "",
                   f"The same policies tested at each rate ({c.sweep_per_seed * c.seeds} test "

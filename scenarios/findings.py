@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from scenarios.evaluation import BELIEF_AWARE, CONTROL
 from scenarios.metrics import ENDS, KINDS, Estimate, RewardConfig, ends
 
 if TYPE_CHECKING:
@@ -115,6 +116,27 @@ def _ends_reason(result: EvaluationResult, a: str, b: str, kind: str) -> str:
     return f"{kind.upper()} dialogues of {a} vs {b} ended: " + ", ".join(parts)
 
 
+def _classic_reason(result: EvaluationResult, a: str, b: str) -> str:
+    """Why ``a`` loses on CLASSIC tasks against ``b``: how the dialogues ended, and for learnt
+    policies the difference seed by seed and the classic dialogues each was trained on (the
+    protocol gives BA-LEARNT 20 fewer), which tell training variance from a systematic cost."""
+    parts = [_ends_reason(result, a, b, "classic") or "significantly lower reward"]
+    if a in result.training and b in result.training:
+        seeds = sorted(set(result.main[a]) & set(result.main[b]))
+        per_seed = []
+        for seed in seeds:
+            by_index = {o.index: o.reward for o in result.main[b][seed] if o.kind == "classic"}
+            diffs = [o.reward - by_index[o.index] for o in result.main[a][seed]
+                     if o.index in by_index and o.kind == "classic"]
+            per_seed.append(f"{seed}: {np.mean(diffs):+.2f}" if diffs else f"{seed}: -")
+        protocol = result.config.protocol_length
+        classic = {n: sum(not result.config.schedule(n)(i) for i in range(protocol))
+                   for n in (a, b)}
+        parts.append(f"CLASSIC Avg.R {a} − {b} per training seed {', '.join(per_seed)}; "
+                     f"classic training dialogues {a} {classic[a]}, {b} {classic[b]}")
+    return f"{a} vs {b}: " + "; ".join(parts)
+
+
 def _aware_pairs(result: EvaluationResult) -> list[tuple[str, str]]:
     """(belief-aware, non-aware) configuration pairs present in the result."""
     return [(a, b) for a, b in (("BA-HDC", "HDC"), ("BA-LEARNT", "LEARNT"))
@@ -156,8 +178,7 @@ def finding_classic(result: EvaluationResult) -> Finding:
         costs_nothing = d["avg_reward"].hi >= 0  # not significantly worse
         hits += costs_nothing
         if not costs_nothing:
-            why = _ends_reason(result, a, b, "classic")
-            reasons.append(f"{a} vs {b}: " + (why or "significantly lower reward"))
+            reasons.append(_classic_reason(result, a, b))
     return Finding("classic-no-cost",
                    "On CLASSIC tasks, belief awareness costs nothing (differences inside the "
                    "CIs).", _status(hits, len(pairs), 0), tuple(lines), "; ".join(reasons), data)
@@ -171,7 +192,7 @@ def finding_learnt(result: EvaluationResult) -> Finding:
     learnt = [a for a in ("LEARNT", "BA-LEARNT") if a in result.main]
     handcrafted = [b for b in ("HDC", "BA-HDC") if b in result.main]
     for a in learnt:
-        failing = []
+        failing, beaten_by = [], []
         for b in handcrafted:
             d = result.paired(a, b, "all", "avg_reward")
             sa, sb = result.seed_estimate(a), result.seed_estimate(b)
@@ -186,15 +207,75 @@ def finding_learnt(result: EvaluationResult) -> Finding:
                 kinds = ", ".join(f"{k.upper()} {_fmt(result.paired(a, b, k, 'avg_reward'))}"
                                   for k in ("classic", "fb"))
                 failing.append(f"vs {b} by kind {kinds}")
+                beaten_by.append(b)
         if failing:
             shares = end_shares(result, a, "fb")
             ended = ", ".join(f"{e} {shares[e]:.0%}" for e in ENDS if shares[e] >= 0.005)
-            reasons.append(f"{a}: " + "; ".join(failing) + f"; its FB dialogues ended {ended}")
+            reasons.append(f"{a}: " + "; ".join(failing) + f"; its FB dialogues ended {ended}"
+                           + _shortfall_reason(result, a, beaten_by))
+    if CONTROL in result.main:
+        data["control"] = control_data(result)
     return Finding("learnt-beat-handcrafted",
                    f"After {result.config.protocol_length} training dialogues, learnt policies "
                    "beat the handcrafted ones overall (ALL Avg.R).",
                    _status(hits, len(learnt) * len(handcrafted), partial), tuple(lines),
                    "; ".join(reasons), data)
+
+
+def _kind_mean(result: EvaluationResult, config: str, kind: str) -> float:
+    return result.metrics(config)[kind].avg_reward.mean
+
+
+def _shortfall_reason(result: EvaluationResult, config: str, beaten_by: list[str]) -> str:
+    """Why a learnt configuration does not beat the handcrafted ones in ``beaten_by``, from
+    measurements: for a non-aware one, the control (the same learner shown false-belief tasks
+    in training) and the headroom (the FB Avg.R that even a policy at the oracle's CLASSIC
+    level would need); for a belief-aware one, how close the handcrafted one already is to
+    the oracle."""
+    parts = []
+    has_oracle = "ORACLE" in result.main
+    if BELIEF_AWARE[config]:
+        if has_oracle:
+            oracle = _kind_mean(result, "ORACLE", "all")
+            parts.append("headroom: " + ", ".join(
+                f"{b} is {oracle - _kind_mean(result, b, 'all'):.2f} below the oracle overall "
+                f"({_kind_mean(result, b, 'all'):.2f} vs {oracle:.2f})" for b in beaten_by))
+        return "".join(f". {p[0].upper()}{p[1:]}" for p in parts)
+    if not result.config.schedule(config).adaptation_fb:
+        parts.append(f"a non-aware summary state is the same on an FB task as on a classic one "
+                     f"until an offer is refused (the robot's namesake matches, b(top) is high), "
+                     f"and {config}'s {result.config.protocol_length} training dialogues had no "
+                     "FB task, so it learnt to execute that namesake at once")
+    if CONTROL in result.main:
+        c = result.metrics(CONTROL)
+        parts.append(f"the control {CONTROL} (the same learner given {result.config.adaptation} "
+                     f"FB adaptation dialogues) scores CLASSIC {c['classic'].avg_reward.mean:.2f}, "
+                     f"FB {c['fb'].avg_reward.mean:.2f}, ALL {c['all'].avg_reward.mean:.2f}; "
+                     + ", ".join(f"{CONTROL} − {b} ALL {_fmt(result.paired(CONTROL, b))}"
+                                 for b in beaten_by))
+    if has_oracle:
+        oracle = _kind_mean(result, "ORACLE", "classic")
+        share = result.metrics("ORACLE")["classic"].dialogues / max(
+            1, result.metrics("ORACLE")["all"].dialogues)
+        if 0.0 < share < 1.0:
+            needs = ", ".join(
+                f"above {(_kind_mean(result, b, 'all') - share * oracle) / (1 - share):.2f} to "
+                f"beat {b}" for b in beaten_by)
+            non_aware = [config, *(n for n in ("HDC", CONTROL) if n in result.main)]
+            best = max(non_aware, key=lambda n: _kind_mean(result, n, "fb"))
+            parts.append(f"headroom: with {share:.0%} classic tasks, even a policy at the "
+                         f"oracle's CLASSIC Avg.R ({oracle:.2f}) needs an FB Avg.R {needs} "
+                         f"overall; the best non-aware FB Avg.R measured is "
+                         f"{_kind_mean(result, best, 'fb'):.2f} ({best})")
+    return "".join(f". {p[0].upper()}{p[1:]}" for p in parts)
+
+
+def control_data(result: EvaluationResult) -> dict[str, object]:
+    """The control's table and its paired differences (``evaluate --json``: ``control``)."""
+    others = [n for n in ("LEARNT", "HDC", "BA-HDC") if n in result.main]
+    return {"config": CONTROL, "table": _table(result.metrics(CONTROL)),
+            "paired_avg_reward": {f"{CONTROL} - {b}": {k: result.paired(CONTROL, b, k).as_list()
+                                                      for k in KINDS} for b in others}}
 
 
 def findings(result: EvaluationResult) -> list[Finding]:
@@ -273,7 +354,7 @@ def acceptance(result: EvaluationResult) -> list[Finding]:
             "ba-learnt-classic-no-loss", "On CLASSIC tasks BA-LEARNT loses nothing against "
             "LEARNT.", STATUSES[0] if ok else STATUSES[2],
             (_pair_line("BA-LEARNT", "LEARNT", "classic", d),),
-            "" if ok else _ends_reason(result, "BA-LEARNT", "LEARNT", "classic"),
+            "" if ok else _classic_reason(result, "BA-LEARNT", "LEARNT"),
             _pair_data(d)))
     return checks + curve_checks(result)
 
@@ -290,6 +371,7 @@ def document(result: EvaluationResult) -> dict[str, object]:
     [mean, lo, hi], "length": [...], "success_rate": [...]}, "fb": ..., "all": ...}, ...},
     "bounds": {"ORACLE": ..., "RANDOM": ...}, "study": ..., "seed_means": ...,
     "error_rates": ..., "learning_curves": ..., "findings": [...], "acceptance": [...],
+    "control": {"config": "LEARNT-FB", "table": ..., "paired_avg_reward": ...} or None,
     "protocol": ..., "elapsed_s": ...}``."""
     from scenarios.evaluation import BOUNDS, CONFIGS
 
@@ -339,6 +421,7 @@ def document(result: EvaluationResult) -> dict[str, object]:
                             "test_dialogues_per_seed": result.curve_size},
         "findings": [f.as_json() for f in findings(result)],
         "acceptance": [f.as_json() for f in acceptance(result)],
+        "control": control_data(result) if CONTROL in result.main else None,
         "protocol": result.config.as_dict(),
         "scenario": result.scenario,
         "reward": "Avg.R = 20·SuccR − Length: every system turn charged (greeting and final "
@@ -356,6 +439,7 @@ __all__ = [
     "STUDY_REWARD",
     "Finding",
     "acceptance",
+    "control_data",
     "curve_checks",
     "document",
     "end_shares",

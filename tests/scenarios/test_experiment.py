@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from scenarios.evaluation import CONTROL
 from scenarios.experiment import (
     BOUNDS,
     CONFIGS,
@@ -56,6 +57,19 @@ def test_every_configuration_met_the_same_dialogues(tiny) -> None:
     assert len({tuple(t) for t in tasks.values()}) == 1
     assert sum(o.kind == "fb" for o in result.outcomes("HDC")) == 3  # floor(30% of 12)
     assert result.training["BA-LEARNT"][0].dialogues == 60
+    assert [o.task for o in result.outcomes(CONTROL)] == tasks["HDC"]
+
+
+def test_the_control_is_learnt_trained_on_ba_learnts_schedule(tiny) -> None:
+    result, _ = tiny
+    control, learnt = result.training[CONTROL][0], result.training["LEARNT"][0]
+    assert control.dialogues == 60 and sum(control.fb) == 20 and not any(control.fb[:40])
+    assert sum(learnt.fb[:60]) == 0
+    assert control.outcomes[:40] == learnt.outcomes[:40]  # the same first 40 dialogues
+    document = result.as_json()
+    assert document["control"]["config"] == CONTROL
+    assert CONTROL not in document["configs"]
+    assert "LEARNT-FB - HDC" in document["control"]["paired_avg_reward"]
 
 
 def test_the_report_and_the_plot_are_written(tiny) -> None:
@@ -63,7 +77,7 @@ def test_the_report_and_the_plot_are_written(tiny) -> None:
     report = (out / "report.md").read_text(encoding="utf-8")
     for heading in ("## The table (ours)", "## Beside the study's Table 7.1",
                     "## The study's findings", "## Across semantic error rates",
-                    "## Learning curves"):
+                    "## Learning curves", "## A control: LEARNT with false-belief adaptation"):
         assert heading in report
     assert "17.69" in report  # the study's BA-LEARNT CLASSIC Avg.R beside ours
     assert (out / "learning_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -81,6 +95,7 @@ def test_the_same_seeds_give_the_same_table_with_any_number_of_workers(tiny) -> 
     parallel = evaluate("flat", config=small, progress=False, mp_context="fork")
     serial = {name: [o for o in result.outcomes(name) if o.index < 6] for name in result.names}
     assert {n: parallel.outcomes(n) for n in parallel.names} == serial
+    assert parallel.outcomes(CONTROL) == [o for o in result.outcomes(CONTROL) if o.index < 6]
 
 
 def test_parameters() -> None:
