@@ -188,8 +188,9 @@ class TrainingResult:
 
 def experiment_ktd_config(**changes: Any) -> KTDConfig:
     """The KTD-SARSA hyperparameters of our experiment: his/learning_config.py's literature
-    defaults (σ₀² = 10, η = 1e-5, P_n = 1, γ = 0.95, 5×5 RBFs of width 1/4) with a stronger
-    Bonus-Greedy exploration, β = 50 and β₀ = 10 (instead of 20 and 1).
+    defaults (σ₀² = 10, η = 1e-5, P_n = 1, 5×5 RBFs of width 1/4) with a stronger Bonus-Greedy
+    exploration, β = 50 and β₀ = 10 (instead of 20 and 1), and no discount, γ = 1 (instead of
+    0.95; the study's range is 0.95–1).
 
     Why: under the prior, an action never tried has Q̄ = 0 and σ_Q ≈ 9 (σ₀² = 10 and
     ‖ψ‖² ≈ 8), while tried ones reach Q̄ ≈ 15 within a few dialogues (a success is worth 20).
@@ -201,9 +202,17 @@ def experiment_ktd_config(**changes: Any) -> KTDConfig:
     quickly (β·σ/β₀) once an action has been tried a few times; β = 50, 2.5 times the success
     reward, makes a fresh action worth trying against one known to succeed. Both stay within
     what spec/dialogue.md asks (β on the scale of the rewards; β₀ left to tuning by the KTD
-    papers); nothing about the simulated users was changed. ``changes`` override fields.
+    papers); nothing about the simulated users was changed.
+
+    γ = 1: a dialogue is an episode of a few turns whose length the −1 per turn already
+    charges, so discounting only shrinks the +20 of a success seen from the first turns and
+    makes an early, risky execute look better than one more question. Chosen on validation
+    seeds kept apart from the reported ones (training seeds 100–104, test offset 20000, 500
+    test dialogues): ALL Avg.R of BA-LEARNT 14.96 → 15.65 and LEARNT 10.77 → 11.63 from
+    γ = 0.95 to 1 (0.99 in between: 15.26, 11.66); ``python benchmarks/validate_ktd.py``
+    reproduces them. ``changes`` override fields.
     """
-    values: dict[str, Any] = {"bonus_beta": 50.0, "bonus_beta0": 10.0, **changes}
+    values: dict[str, Any] = {"bonus_beta": 50.0, "bonus_beta0": 10.0, "gamma": 1.0, **changes}
     return KTDConfig(**values)
 
 
