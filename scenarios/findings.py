@@ -12,7 +12,11 @@ interval excludes 0) or within the noise. Means over seeds (each seed's mean, wi
 interval over the seeds) are given beside them, as the acceptance asks.
 
 When a finding is not reproduced, `findings` also reports what the dialogues did (how they
-ended: a wrong execution, the user giving up...), which is where the reason is to be read.
+ended: a wrong execution, the user giving up...), which is where the reason is to be read, and
+measures it where it can: a learnt policy's CLASSIC loss seed by seed (training variance or a
+systematic cost?); for finding 3, the control `scenarios.evaluation.CONTROL` (the non-aware
+learner shown false-belief tasks in training) and the headroom left by the handcrafted policies
+(the FB Avg.R that even a policy at the oracle's CLASSIC level would need to beat them).
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from scenarios.evaluation import BELIEF_AWARE, CONTROL
+from scenarios.evaluation import BELIEF_AWARE, BOUNDS, CONFIGS, CONTROL
 from scenarios.metrics import ENDS, KINDS, Estimate, RewardConfig, ends
 
 if TYPE_CHECKING:
@@ -213,8 +217,6 @@ def finding_learnt(result: EvaluationResult) -> Finding:
             ended = ", ".join(f"{e} {shares[e]:.0%}" for e in ENDS if shares[e] >= 0.005)
             reasons.append(f"{a}: " + "; ".join(failing) + f"; its FB dialogues ended {ended}"
                            + _shortfall_reason(result, a, beaten_by))
-    if CONTROL in result.main:
-        data["control"] = control_data(result)
     return Finding("learnt-beat-handcrafted",
                    f"After {result.config.protocol_length} training dialogues, learnt policies "
                    "beat the handcrafted ones overall (ALL Avg.R).",
@@ -373,8 +375,6 @@ def document(result: EvaluationResult) -> dict[str, object]:
     "error_rates": ..., "learning_curves": ..., "findings": [...], "acceptance": [...],
     "control": {"config": "LEARNT-FB", "table": ..., "paired_avg_reward": ...} or None,
     "protocol": ..., "elapsed_s": ...}``."""
-    from scenarios.evaluation import BOUNDS, CONFIGS
-
     configs = {n: _table(result.metrics(n)) for n in CONFIGS if n in result.main}
     bounds = {n: _table(result.metrics(n)) for n in BOUNDS if n in result.main}
     study_count = {}
