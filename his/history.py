@@ -75,13 +75,9 @@ class History:
         """Slot → state (non-initial ones)."""
         return dict(self.states)
 
-    def without(self, slot: str) -> History:
-        """The history once a merge made the partition forget ``slot``."""
-        return History(tuple(s for s in self.states if s[0] != slot), self.requested)
-
     def keeping(self, slots: frozenset[str]) -> History:
-        """The history without the slots not in ``slots`` (itself when it has no other);
-        the same as `without` for each of them."""
+        """The history once a merge made the partition forget every slot not in ``slots``
+        (itself when it has no other)."""
         states = tuple(s for s in self.states if s[0] in slots)
         if len(states) == len(self.states):
             return self
@@ -133,43 +129,22 @@ def alternatives(act: DialogueAct) -> tuple[tuple[str, str], ...]:
     )
 
 
-def update(
-    history: History,
-    partition: Partition,
-    user_act: DialogueAct,
-    system_act: DialogueAct | None,
-    *,
-    accepted: bool,
-    object_slot: str,
-    known_slot: frozenset[str],
-) -> History:
-    """The history after one turn, for one partition and one reading of the user's turn.
+class Transition:
+    """What one turn does to a hypothesis's history, for one reading of the user's turn,
+    prepared once for every hypothesis.
+
+    What a turn does to a history depends on the partition only through its relation
+    (``yes``/``no``/``open``) to a few items, `items`; `content` takes those relations, so
+    the belief update computes them once per partition and shares the result among the
+    partitions (and histories) that agree on them.
 
     Args:
-        history: the hypothesis's history before the turn.
-        partition: its partition (after this turn's splits).
         user_act: this reading of the user's turn.
         system_act: the system act the user answered (None on the first turn).
         accepted: the user accepted an inform/deny about an object (affirmed it, or went on
             without objecting; see `his.belief.ObservationModel.accepts`).
         object_slot: the name of the identity slot.
         known_slot: the slots of the task model (items of other slots are ignored).
-    """
-    step = Transition(
-        user_act, system_act, accepted=accepted, object_slot=object_slot, known_slot=known_slot
-    )
-    return step.apply(history, {(s, v): partition.relation(s, v) for s, v in step.items})
-
-
-class Transition:
-    """`update` for one turn and one reading, prepared once for every hypothesis.
-
-    What a turn does to a history depends on the partition only through its relation
-    (``yes``/``no``/``open``) to a few items, `items`; `apply` takes those relations, so the
-    belief update computes them once per partition and shares the result among the
-    partitions (and histories) that agree on them.
-
-    Args: those of `update`, without the history and the partition.
     """
 
     __slots__ = ("items", "_proposals", "_informing", "_affirm", "_deny", "_accepted",
@@ -210,16 +185,12 @@ class Transition:
         self._informs = tuple(informs)
         self.items: tuple[tuple[str, str], ...] = tuple(dict.fromkeys((*proposals, *informs)))
 
-    def apply(self, history: History, relation: Mapping[tuple[str, str], str]) -> History:
-        """The next history, given the partition's relation to each of `items`."""
-        after = self.content(history, relation)
-        return history if after is None else History(*after)
-
     def content(
         self, history: History, relation: Mapping[tuple[str, str], str]
     ) -> tuple[tuple[tuple[str, str], ...], frozenset[str]] | None:
-        """`apply` as the next history's ``(states, requested)``, or None when it is the same
-        history (the belief registers histories by content)."""
+        """The next history's ``(states, requested)``, given the partition's relation to each
+        of `items`; None when it is the same history (the belief registers histories by
+        content)."""
         states = dict(history.states)
         requested = set(history.requested)
         for pair in self._proposals:
