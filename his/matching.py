@@ -435,13 +435,15 @@ class Matcher:
     def _static_set(self, slot: str, value: str) -> frozenset[str]:
         return self.objects(self._atom(slot, value, ROBOT_VIEW))
 
-    def _effective(
-        self, partition: Partition, hers: frozenset[str], robot: frozenset[str]
-    ) -> frozenset[str]:
-        known = self.known()
+    def _effective(self, partition: Partition, hers: int, robot: int) -> int:
+        """The user's effective view as a mask, from the partition's objects in her graph and
+        in the robot's (see `user_view`)."""
+        if self._known_mask is None:
+            self._known_mask = self._mask(self.known())
+        known = self._known_mask
         mine = hers & known  # the objects she knows that fit, in her beliefs
-        unknown = robot - known  # those she knows nothing about that fit, in the robot's
-        if any(partition.positive(r) for r in self._relations):
+        unknown = robot & ~known  # those she knows nothing about that fit, in the robot's
+        if partition.has_positive(self._relations):
             # she said where it is: she means an object she believes there, if there is
             # one; she cannot describe by its location an object she has never seen
             return mine or unknown
@@ -464,18 +466,10 @@ class Matcher:
         if partition.positive(OBJECT):
             found = robot
         else:
-            if self._known_mask is None:
-                self._known_mask = self._mask(self.known())
-            known = self._known_mask
             hers = node[1]
             if hers is None:
                 hers = node[1] = self._fill(partition, 1, self.user)
-            mine = hers & known
-            unknown = robot & ~known
-            if partition.has_positive(self._relations):
-                found = mine or unknown  # as in `_effective`
-            else:
-                found = mine | unknown
+            found = self._effective(partition, hers, robot)
         node[2] = found
         return found
 
@@ -496,4 +490,5 @@ class Matcher:
         robot = self.match(partition)
         if partition.positive(OBJECT):
             return robot
-        return self._effective(partition, self.match(partition, self.user), robot)
+        hers = self.match(partition, self.user)
+        return self.objects(self._effective(partition, self._mask(hers), self._mask(robot)))
