@@ -17,13 +17,11 @@ by the pool's initializer.
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field, replace
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -44,6 +42,7 @@ from scenarios.gym_env import DialogueEnv, DialogueEnvConfig, SimulatedWorld, pl
 from scenarios.metrics import OraclePolicy, Outcome, RandomPolicy
 from scenarios.model import Scenario
 from scenarios.profiles import TEST_PROFILES
+from scenarios.progress import progress_bar
 from scenarios.simulate import SimulationConfig
 from scenarios.training import FrozenPolicy, TrainingResult, train
 
@@ -224,7 +223,7 @@ def total_cost(config: EvaluationConfig) -> int:
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
               policy_dir: Path | None, progress: bool, mp_context: str
               ) -> dict[tuple[object, ...], object]:
-    bar = _progress(total_cost(config), progress)
+    bar = progress_bar(total_cost(config), "evaluate", progress, delay=0.5)
     results: dict[tuple[object, ...], object] = {}
 
     def follow_up(key: tuple[object, ...], value: object) -> list[_TestJob]:
@@ -286,23 +285,6 @@ def assemble(reference: str, config: EvaluationConfig,
     ordered = {n: dict(sorted(main[n].items())) for n in (*CONFIGS, *BOUNDS, CONTROL)
                if n in main}
     return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="evaluate", unit="dlg", file=sys.stderr, leave=False,
-                dynamic_ncols=True, delay=0.5)
 
 
 __all__ = ["Bench", "assemble", "run_jobs", "total_cost"]

@@ -27,7 +27,6 @@ from __future__ import annotations
 import gc
 import json
 import math
-import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -60,6 +59,7 @@ from scenarios.metrics import (
 )
 from scenarios.model import Scenario
 from scenarios.profiles import TEST_PROFILES, UserProfile
+from scenarios.progress import progress_bar
 from scenarios.simuser import SimulatedUser
 from scenarios.snapshot import WorldSnapshot
 from scenarios.tasks import Task, TaskConfig, TaskSampler, is_fb_index, prepare
@@ -436,7 +436,7 @@ def run_simulation(
             policy_factory, logging)
     start = time.perf_counter()
     results: list[tuple[Outcome, dict[str, object] | None]] = []
-    bar = _progress(dialogues, policy_name, progress)
+    bar = progress_bar(dialogues, f"simulate {policy_name}", progress, delay=1.0)
     try:
         if workers == 1:
             runner = DialogueRunner(*args)
@@ -477,23 +477,6 @@ def compare(scenario: str | Path | Scenario, policies: Sequence[str] = ("hdc", "
     """
     return {policy: run_simulation(scenario, policy, dialogues, seed=seed, workers=workers,
                                    progress=progress, **kwargs) for policy in policies}
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, policy: str, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=f"simulate {policy}", unit="dlg", file=sys.stderr,
-                leave=False, dynamic_ncols=True, delay=1.0)  # only runs longer than 1 s
 
 
 # ---------------------------------------------------------------------- logs and replay

@@ -26,7 +26,6 @@ Example::
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -44,6 +43,7 @@ from scenarios.gym_env import DialogueEnv, DialogueEnvConfig, SimulatedWorld, pl
 from scenarios.metrics import Outcome
 from scenarios.model import Scenario
 from scenarios.profiles import EXPERT_PROFILES, UserProfile
+from scenarios.progress import progress_bar
 from scenarios.simulate import SimulationConfig
 from scenarios.tasks import is_fb_index
 
@@ -314,7 +314,7 @@ def train(
         snapshots[0] = np.array(policy.ktd.mean)
     outcomes: list[Outcome] = []
     fb: list[bool] = []
-    bar = _progress(dialogues, key, seed, progress)
+    bar = progress_bar(dialogues, f"train {key} (seed {seed})", progress)
     start = time.perf_counter()
     try:
         for index in range(dialogues):
@@ -390,26 +390,6 @@ def policy_factory(scenario: str | Path | Scenario, policy_name: str,
     result = train(scenario, key, dialogues, seed, progress=progress)
     assert result.policy is not None  # train() always returns its policy
     return FrozenPolicy(key, np.array(result.policy.ktd.mean), result.policy.config)
-
-
-class _NoBar:
-    def update(self, n: int) -> None:
-        pass
-
-    def set_postfix(self, **kwargs: Any) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, policy: str, seed: int, enabled: bool) -> Any:
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=f"train {policy} (seed {seed})", unit="dlg", file=sys.stderr,
-                leave=False, dynamic_ncols=True)
 
 
 __all__ = [
