@@ -63,14 +63,20 @@ from gymnasium import spaces
 
 from his.handcrafted import FALLBACK
 from his.learnt import LearntPolicy
-from his.manager import DialogueManager, SystemTurn
+from his.manager import DialogueManager
 from his.policy import Policy
 from his.summary import SUMMARY_ACTIONS, SummaryState
 from ontology.errors import BahisError
 from scenarios.metrics import OraclePolicy, Outcome, RandomPolicy
 from scenarios.model import Scenario
 from scenarios.profiles import UserProfile
-from scenarios.simulate import STREAMS, DialogueRunner, SimulationConfig
+from scenarios.simulate import (
+    DialogueRunner,
+    SimulationConfig,
+    dialogue_end,
+    judge,
+    streams,
+)
 from scenarios.simuser import SimulatedUser
 from scenarios.tasks import Task, is_fb_index, prepare
 
@@ -159,13 +165,6 @@ class _Driven(Policy):
 
     def _act(self, state: SummaryState, admissible: tuple[str, ...]) -> str:
         raise DialogueEnvError("the environment's manager is driven by step(), not by a policy")
-
-
-def streams(seed: int, index: int) -> dict[str, np.random.Generator]:
-    """The random streams of dialogue ``index`` of seed ``seed`` (`scenarios.simulate.STREAMS`),
-    exactly as `DialogueRunner.streams` draws them."""
-    children = np.random.SeedSequence(seed, spawn_key=(index,)).spawn(len(STREAMS))
-    return {name: np.random.default_rng(s) for name, s in zip(STREAMS, children, strict=True)}
 
 
 class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
@@ -274,14 +273,15 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         name, substituted = self._choose(action)
         turn = manager.perform(name)
         self._transcript.append(f"ROBOT [{name}] {turn.text}")
-        end = self._end(turn, profile)
+        end = dialogue_end(turn, manager, profile, self._gave_up)
         if end is None:
             said = user.respond(turn.act)
             if said is None:
                 end = "gave-up" if self._gave_up else "system-bye"
             else:
                 self._gave_up = self._gave_up or said.gave_up
-                channel = self.world.runner.channel(self._error_rate(profile))
+                error_rate = profile.channel_error_rate(self.config.simulation.error_rate)
+                channel = self.world.runner.channel(error_rate)
                 observation = channel.observe(said, self._rngs["channel"])
                 top = observation.nbest[0]
                 heard = "" if top.act == said.meant else \
@@ -290,11 +290,9 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
                 manager.observe(observation.nbest)
         length = len(manager.turns)
         reward_config = self.config.simulation.reward
-        command = turn.executed if end == "executed" else None
-        success = command is not None and (command.action, command.object, command.to) \
-            == task.command
-        if command is not None and not success:
-            end = "wrong-execution"
+        success = False
+        if end is not None:
+            _, success, end = judge(turn, end, task)
         total = reward_config.reward(length, success)
         reward, self._reward = total - self._reward, total
         if end is not None:
@@ -344,10 +342,6 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         return self._index
 
     # ------------------------------------------------------------------ helpers
-    def _error_rate(self, profile: UserProfile) -> float:
-        return profile.error_rate if profile.error_rate is not None \
-            else self.config.simulation.error_rate
-
     def _choose(self, action: int | np.integer) -> tuple[str, str | None]:
         if not isinstance(action, (int, np.integer)) or isinstance(action, bool) \
                 or not 0 <= int(action) < len(SUMMARY_ACTIONS):
@@ -361,17 +355,6 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
                                    f"(admissible: {', '.join(self._admissible)})")
         fallback = next(a for a in (*FALLBACK, *self._admissible) if a in self._admissible)
         return fallback, name
-
-    def _end(self, turn: SystemTurn, profile: UserProfile) -> str | None:
-        """How the dialogue ends after this system turn, if it does (as `DialogueRunner`)."""
-        assert self.manager is not None  # checked by step()
-        if turn.executed is not None:
-            return "executed"
-        if self.manager.done:
-            return "gave-up" if self._gave_up else "system-bye"
-        if len(self.manager.turns) >= profile.max_turns:
-            return "turn-cap"
-        return None
 
     def _observation(self) -> np.ndarray:
         assert self.manager is not None  # set by reset()

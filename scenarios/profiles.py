@@ -104,6 +104,10 @@ class UserProfile:
         """The fields as plain values (logged with every dialogue)."""
         return asdict(self)
 
+    def channel_error_rate(self, run_rate: float) -> float:
+        """The semantic error rate this user is heard with: her own, else the run's."""
+        return self.error_rate if self.error_rate is not None else run_rate
+
     @property
     def consistent(self) -> bool:
         """Whether every random choice of this user is made the same way (an expert)."""

@@ -41,7 +41,7 @@ from his.acts import DialogueAct, Hypothesis, NBest
 from his.config import DialogueConfig
 from his.generator import Generator
 from his.lexicon import Lexicon
-from his.manager import DialogueManager
+from his.manager import Command, DialogueManager, SystemTurn
 from his.parser import Parser
 from his.policy import Policy, make_policy
 from his.taskmodel import TaskModel
@@ -135,6 +135,39 @@ class Turn:
     user: dict[str, object] | None = None
 
 
+def streams(seed: int, index: int) -> dict[str, np.random.Generator]:
+    """The random streams (`STREAMS`) of dialogue ``index`` of a run seeded ``seed``:
+    independent children of ``SeedSequence(seed, spawn_key=(index,))``."""
+    children = np.random.SeedSequence(seed, spawn_key=(index,)).spawn(len(STREAMS))
+    return {name: np.random.default_rng(s) for name, s in zip(STREAMS, children, strict=True)}
+
+
+def dialogue_end(turn: SystemTurn, manager: DialogueManager, profile: UserProfile,
+                 gave_up: bool) -> str | None:
+    """How a dialogue ends right after this system turn, if it does (`ENDS`): the command
+    issued, the manager done (the user gave up earlier, or the robot said goodbye), or the
+    user's turn cap reached; None while it goes on."""
+    if turn.executed is not None:
+        return "executed"
+    if manager.done:
+        return "gave-up" if gave_up else "system-bye"
+    if len(manager.turns) >= profile.max_turns:
+        return "turn-cap"
+    return None
+
+
+def judge(turn: SystemTurn, end: str, task: Task) -> tuple[Command | None, bool, str]:
+    """``(command, success, end)`` of an ended dialogue: the command its last turn issued
+    (when it ended so), whether it is exactly the user's, and the end, a wrong command
+    turning "executed" into "wrong-execution"."""
+    command = turn.executed if end == "executed" else None
+    success = command is not None and (command.action, command.object, command.to) \
+        == task.command
+    if command is not None and not success:
+        end = "wrong-execution"
+    return command, success, end
+
+
 class DialogueRunner:
     """One worker's world and managers, running dialogues one after another.
 
@@ -205,8 +238,7 @@ class DialogueRunner:
 
     def streams(self, index: int) -> dict[str, np.random.Generator]:
         """The random streams of dialogue ``index`` (`STREAMS`)."""
-        children = np.random.SeedSequence(self.seed, spawn_key=(index,)).spawn(len(STREAMS))
-        return {name: np.random.default_rng(s) for name, s in zip(STREAMS, children, strict=True)}
+        return streams(self.seed, index)
 
     # ------------------------------------------------------------------ one dialogue
     def run(self, index: int) -> tuple[Outcome, dict[str, object] | None]:
@@ -222,7 +254,7 @@ class DialogueRunner:
         task = self.sampler.sample(rngs["task"], is_fb_index(index, config.fb_ratio))
         task = prepare(self.situation, task)
         profile = config.profiles[index % len(config.profiles)]
-        error_rate = profile.error_rate if profile.error_rate is not None else config.error_rate
+        error_rate = profile.channel_error_rate(config.error_rate)
         channel = self.channel(error_rate)
         words = config.text or self.log
         user = SimulatedUser(self.kb, task, profile, rngs["user"], self.model,
@@ -236,17 +268,10 @@ class DialogueRunner:
         turn = manager.start()
         log = self.log
         turns: list[Turn] = [Turn(self._system(turn))] if log else []
-        end = "system-bye"
         gave_up = False
         while True:
-            if turn.executed is not None:
-                end = "executed"
-                break
-            if manager.done:
-                end = "gave-up" if gave_up else "system-bye"
-                break
-            if len(manager.turns) >= profile.max_turns:
-                end = "turn-cap"
+            end = dialogue_end(turn, manager, profile, gave_up)
+            if end is not None:
                 break
             said = user.respond(turn.act)
             if said is None:  # she said goodbye (gave up) or the robot did
@@ -270,11 +295,7 @@ class DialogueRunner:
             if log:
                 turns[-1].user = record
                 turns.append(Turn(self._system(turn)))
-        command = turn.executed if end == "executed" else None
-        success = command is not None and (command.action, command.object, command.to) \
-            == task.command
-        if command is not None and not success:
-            end = "wrong-execution"
+        command, success, end = judge(turn, end, task)
         report: dict[str, object] | None = None
         if command is not None and config.execute:
             try:
