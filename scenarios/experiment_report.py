@@ -25,12 +25,12 @@ import numpy as np
 from scenarios.evaluation import CONTROL
 from scenarios.findings import (
     STUDY,
-    STUDY_REWARD,
     Finding,
     acceptance,
     document,
     end_shares,
     findings,
+    study_count_reward,
 )
 from scenarios.metrics import ENDS, KINDS, Estimate, study_table
 
@@ -176,11 +176,8 @@ def _comparison(result: EvaluationResult) -> str:
         if name not in result.main:
             continue
         metrics = result.metrics(name)
-        outcomes = result.outcomes(name)
         for kind in KINDS:
-            chosen = [o for o in outcomes if kind == "all" or o.kind == kind]
-            study_count = float(np.mean([STUDY_REWARD.reward(o.length, o.success)
-                                         for o in chosen])) if chosen else math.nan
+            study_count = study_count_reward(result, name, kind)
             m = metrics[kind]
             s = STUDY[name][kind]
             rows.append([name, _LABEL[kind], _num(m.avg_reward.mean), _num(study_count),

@@ -52,6 +52,15 @@ STUDY_REWARD = RewardConfig(uncharged_turns=2)
 STATUSES = ("reproduced", "partly reproduced", "not reproduced")
 
 
+def study_count_reward(result: EvaluationResult, config: str, kind: str) -> float:
+    """A configuration's Avg.R counted as the study did (`STUDY_REWARD`: two turns not
+    charged), over the test dialogues of one kind (``all``, ``classic``, ``fb``); NaN when
+    there are none."""
+    rewards = [STUDY_REWARD.reward(o.length, o.success) for o in result.outcomes(config)
+               if kind == "all" or o.kind == kind]
+    return float(np.mean(rewards)) if rewards else math.nan
+
+
 @dataclass(frozen=True)
 class Finding:
     """One hypothesis tested on the numbers.
@@ -377,13 +386,8 @@ def document(result: EvaluationResult) -> dict[str, object]:
     "protocol": ..., "elapsed_s": ...}``."""
     configs = {n: _table(result.metrics(n)) for n in CONFIGS if n in result.main}
     bounds = {n: _table(result.metrics(n)) for n in BOUNDS if n in result.main}
-    study_count = {}
-    for name in result.names:
-        outcomes = result.outcomes(name)
-        study_count[name] = {
-            kind: round(float(np.mean([STUDY_REWARD.reward(o.length, o.success)
-                                       for o in outcomes if kind == "all" or o.kind == kind]
-                                      or [math.nan])), 4) for kind in KINDS}
+    study_count = {name: {kind: round(study_count_reward(result, name, kind), 4)
+                          for kind in KINDS} for name in result.names}
     rates: dict[str, object] = {}
     for rate in result.config.error_rates:
         table = {}
@@ -444,4 +448,5 @@ __all__ = [
     "document",
     "end_shares",
     "findings",
+    "study_count_reward",
 ]
