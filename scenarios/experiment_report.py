@@ -14,8 +14,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,6 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from scenarios.evaluation import CONTROL
+from scenarios.files import atomic_write_bytes, atomic_write_text
 from scenarios.findings import (
     STUDY,
     Finding,
@@ -41,31 +40,6 @@ REPORT = "report.md"
 JSON = "evaluation.json"
 PLOT = "learning_curves.png"
 _LABEL = {"classic": "CLASSIC", "fb": "FB", "all": "ALL"}
-
-
-# ---------------------------------------------------------------------- atomic files
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file and ``os.replace``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(handle, "wb") as out:
-            out.write(data)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
-    return path
-
-
-def atomic_write_text(path: Path, text: str) -> Path:
-    """`atomic_write_bytes` for UTF-8 text."""
-    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def clean_json(value: object) -> object:

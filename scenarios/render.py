@@ -7,13 +7,13 @@ believed place, joined by a dashed line to the true one when they differ.
 
 from __future__ import annotations
 
+import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from ontology import Kind
 from scenarios.errors import ScenarioError
+from scenarios.files import atomic_write_bytes
 from scenarios.world import Situation
 
 FALLBACK_COLOUR = "0.55"
@@ -121,14 +121,9 @@ def render_floor_plan(situation: Situation, out: str | Path, agent: str | None =
     ax.set_xlim(min(r.min_xy[0] for r in rooms) - 0.3, max(r.max_xy[0] for r in rooms) + 0.3)
     ax.set_ylim(min(r.min_xy[1] for r in rooms) - 0.3, max(r.max_xy[1] for r in rooms) + 0.5)
     ax.axis("off")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".png")
-    os.close(handle)
+    picture = io.BytesIO()
     try:
-        fig.savefig(tmp, bbox_inches="tight")
-        os.replace(tmp, out)
+        fig.savefig(picture, format="png", bbox_inches="tight")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    return atomic_write_bytes(out, picture.getvalue())
