@@ -52,11 +52,16 @@ def test_sparql_over_the_dataset(capsys):
     assert any(v.endswith("BROWN_BOOK") for v in values)
 
 
+def chat_json(capsys, monkeypatch, lines: str, *options: str) -> tuple[int, list[dict]]:
+    """``bahis chat flat --json`` with ``lines`` on stdin: the exit code and the turns."""
+    code, out, _ = run(capsys, "chat", "flat", *options, "--json", stdin=lines,
+                       monkeypatch=monkeypatch)
+    return code, [json.loads(line) for line in out.splitlines()]
+
+
 def test_chat_acceptance_belief_aware(capsys, monkeypatch):
     lines = "bring me the book on my bedside table\nok, bring it to me\n"
-    code, out, _ = run(capsys, "chat", "flat", "--policy", "ba-hdc", "--json", stdin=lines,
-                       monkeypatch=monkeypatch)
-    turns = [json.loads(line) for line in out.splitlines()]
+    code, turns = chat_json(capsys, monkeypatch, lines, "--policy", "ba-hdc")
     assert code == 0
     assert turns[1]["summary_action"] == "inform-divergent-belief"
     assert turns[1]["act"].startswith("deny(")
@@ -67,9 +72,7 @@ def test_chat_acceptance_belief_aware(capsys, monkeypatch):
 
 def test_chat_non_aware_needs_more_turns_and_offers_the_red_book(capsys, monkeypatch):
     lines = "bring me the book on my bedside table\nno, the brown one\nok, bring it to me\n"
-    code, out, _ = run(capsys, "chat", "flat", "--policy", "hdc", "--json", stdin=lines,
-                       monkeypatch=monkeypatch)
-    turns = [json.loads(line) for line in out.splitlines()]
+    code, turns = chat_json(capsys, monkeypatch, lines, "--policy", "hdc")
     assert code == 0
     assert turns[1]["summary_action"] == "offer" and "red book" in turns[1]["text"]
     assert turns[-1]["executed"] == {"action": "bring", "object": "BROWN_BOOK", "to": "ALICE"}
@@ -78,8 +81,7 @@ def test_chat_non_aware_needs_more_turns_and_offers_the_red_book(capsys, monkeyp
 
 def test_chat_survives_garbage(capsys, monkeypatch):
     lines = "\n@@@@ ###\n" + "blah " * 5000 + "\nzzkq wibble\n"
-    code, out, _ = run(capsys, "chat", "flat", "--json", stdin=lines, monkeypatch=monkeypatch)
-    turns = [json.loads(line) for line in out.splitlines()]
+    code, turns = chat_json(capsys, monkeypatch, lines)
     assert code == 0 and len(turns) == 5
     assert all(t["text"] and t["executed"] is None for t in turns)
 
