@@ -658,9 +658,7 @@ class KnowledgeBase:
             return self._backend.select(digest_query(DIGEST, self._spatial_iris(), pairs=pairs))
         query = self._divergence_cache.get(())
         if query is None:
-            query = self._divergence_cache[()] = reference_query(
-                self._spatial_iris(), [*self._spatial_iris(), WITHDRAWN]
-            )
+            query = self._divergence_cache[()] = self._reference_query()
         bindings = [{"g": URIRef(g), "s": URIRef(s)} for g, s in pairs]
         return self._backend.select_bound(query, bindings)
 
@@ -668,9 +666,13 @@ class KnowledgeBase:
         """The full query over these humans' graphs, planned for the store (`kb.divergence`)."""
         if self._backend.hash_joins:
             return digest_query(DIGEST, self._spatial_iris(), graphs, every_human=every_human)
-        return reference_query(
-            self._spatial_iris(), [*self._spatial_iris(), WITHDRAWN], graphs=graphs
-        )
+        return self._reference_query(graphs)
+
+    def _reference_query(self, graphs: list[str] | None = None) -> str:
+        """The rdflib plan (`kb.divergence.reference_query`): a belief is any spatial fact or
+        a withdrawal marker; None: one pair given as initial bindings."""
+        spatial = self._spatial_iris()
+        return reference_query(spatial, [*spatial, WITHDRAWN], graphs=graphs)
 
     def _spatial_iris(self) -> list[URIRef]:
         return [r.iri for r in self._domain.spatial_relations]
