@@ -18,10 +18,10 @@ import time
 
 CASES = {
     "python_baseline": [sys.executable, "-c", "pass"],
-    "bahis_help": [sys.executable, "-m", "scenarios.cli", "--help"],
+    "bahis_help": [sys.executable, "-m", "scenarios.app.cli", "--help"],
     "eager_imports": [sys.executable, "-c",
-                      "import scenarios.world, scenarios.chat, scenarios.render, his"],
-    "bahis_divergence_flat": [sys.executable, "-m", "scenarios.cli", "divergence", "flat",
+                      "import scenarios.world, scenarios.app.chat, scenarios.app.render, his"],
+    "bahis_divergence_flat": [sys.executable, "-m", "scenarios.app.cli", "divergence", "flat",
                               "--json"],
 }
 

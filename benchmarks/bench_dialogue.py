@@ -13,8 +13,8 @@ injected again after every dialogue (BA-HDC tells the user the truth).
 
 The scripted turns are clean (one reading each). The ``simulated_*`` lines time the turns the
 manager gets in ``bahis simulate`` on the bundled flat scenario: the simulated users' acts
-through the error channel, N-best lists of up to five readings (`scenarios.simulate`), which
-is where the belief update works hardest; they add ``ms_per_dialogue`` (the manager's time per
+through the error channel, N-best lists of up to five readings (`scenarios.simulation.runner`),
+which is where the belief update works hardest; they add ``ms_per_dialogue`` (the manager's time per
 dialogue, greeting included) and ``full_gcs`` (full collections of the garbage collector
 during the case: each pauses the whole process for tens of ms and lands in some turn's p99).
 
@@ -134,9 +134,9 @@ def simulated(policy: str, dialogues: int,
     """Seconds per `respond` over the turns of ``dialogues`` simulated dialogues on the
     bundled flat, the manager's seconds per dialogue (`start` included), and the number of
     full garbage collections meanwhile."""
-    from scenarios.simulate import DialogueRunner, SimulationConfig
+    from scenarios.simulation.runner import DialogueRunner, RunnerSpec, SimulationConfig
 
-    runner = DialogueRunner("flat", policy, SimulationConfig(), seed=1)
+    runner = DialogueRunner(RunnerSpec("flat", policy, SimulationConfig(), seed=1))
     for index in range(10):  # warm-up: imports, query compilation, the KB's caches
         runner.run(index)
     times: list[float] = []

@@ -22,6 +22,7 @@ import os
 import time
 
 from scenarios.experiment import EvaluationConfig, evaluate, quick_config
+from scenarios.experiment.report import evaluation_json
 
 
 def dialogues(config: EvaluationConfig) -> dict[str, int]:
@@ -56,7 +57,7 @@ def main() -> None:
     }
     if args.repeat:
         again = evaluate("flat", config=config, progress=False)
-        line["same_table"] = all(again.as_json()[k] == result.as_json()[k]
+        line["same_table"] = all(evaluation_json(again)[k] == evaluation_json(result)[k]
                                  for k in ("configs", "bounds", "control"))
     print(json.dumps(line), flush=True)
 

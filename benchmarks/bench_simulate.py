@@ -27,7 +27,7 @@ import numpy as np
 
 from his.manager import DialogueManager
 from scenarios import simulate
-from scenarios.simulate import DialogueRunner, SimulationConfig, run_simulation
+from scenarios.simulation.runner import DialogueRunner, RunnerSpec, SimulationConfig, run_simulation
 
 TARGET_PER_S = 100.0
 
@@ -36,7 +36,7 @@ def breakdown(policy: str, dialogues: int, seed: int = 1) -> dict[str, object]:
     """Where one dialogue's time goes, in one process."""
     spent = {"manager": 0.0, "execution": 0.0, "reset": 0.0}
     latencies: list[float] = []
-    runner = DialogueRunner("flat", policy, SimulationConfig(), seed)
+    runner = DialogueRunner(RunnerSpec("flat", policy, SimulationConfig(), seed))
     respond, start, execute = DialogueManager.respond, DialogueManager.start, simulate.execute
     restore = runner.snapshot.restore
 

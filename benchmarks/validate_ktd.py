@@ -1,4 +1,5 @@
-"""The validation study behind `scenarios.training.experiment_ktd_config`'s discount γ = 1.
+"""The validation study behind the experiment's discount γ = 1
+(`scenarios.experiment.training.experiment_ktd_config`).
 
 Trains and tests LEARNT and BA-LEARNT with the study's protocol under a few KTD-SARSA settings,
 on validation seeds kept apart from the ones the report uses (training seeds 100–104, test run
@@ -21,7 +22,7 @@ import json
 import time
 
 from scenarios.experiment import EvaluationConfig, evaluate
-from scenarios.training import experiment_ktd_config
+from scenarios.experiment.training import experiment_ktd_config
 
 VARIANTS: dict[str, dict[str, float]] = {
     "gamma=0.95": {"gamma": 0.95},

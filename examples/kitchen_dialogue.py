@@ -15,7 +15,7 @@ from pathlib import Path
 
 from his import DialogueConfig, DialogueManager, make_policy
 from scenarios import load_scenario
-from scenarios.world import Situation
+from scenarios.world.situation import Situation
 
 SCENARIO = Path(__file__).with_name("kitchen.yaml")
 UTTERANCES = ("bring me the glass cup from the counter", "ok, bring it to me")

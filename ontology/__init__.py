@@ -24,9 +24,9 @@ from ontology.errors import (
     UnknownNameError,
     did_you_mean,
 )
-from ontology.loader import load_domain
+from ontology.loader import load_domain, validate_ontology
 from ontology.parsing import CORE_FILE, bundled_names
-from ontology.validation import Problem, Severity, validate_ontology
+from ontology.validation import Problem, Severity
 from ontology.vocabulary import BAHIS, GRAPH_ROBOT, GRAPH_STATIC, ORO, agent_graph
 
 __all__ = [

@@ -25,7 +25,7 @@ from ontology.domain import (
     DomainIndividual,
     Relation,
 )
-from ontology.errors import OntologyError
+from ontology.errors import OntologyError, OntologyFileError
 from ontology.parsing import Source, core_sources, parse, resolve
 from ontology.schema import Schema, detect_namespace, foreign_namespaces, local_name
 from ontology.validation import Problem, check, format_failure
@@ -92,6 +92,23 @@ def load_sources(sources: list[Source]) -> _Loaded:
     domain_files = [(s.display, graphs[s]) for s in sources]
     problems = check(schema, domain_files, core_display=core[0].display)
     return _Loaded(merged, schema, namespace, problems)
+
+
+def validate_ontology(path: str | Path) -> list[Problem]:
+    """Every problem of one ontology file (checked together with the core), errors first.
+
+    Args:
+        path: a path to a ``.ttl``/``.owl``/``.rdf``/``.nt`` file, or a bundled name.
+
+    Returns:
+        The problems, errors before warnings; an empty list means the file is a valid domain.
+        A file that cannot be read at all gives a single problem without term.
+    """
+    try:
+        loaded = load_sources([resolve(path)])
+    except OntologyFileError as error:
+        return [Problem(error.file, "", error.reason)]
+    return loaded.problems
 
 
 def _build(loaded: _Loaded, paths: tuple[Path, ...]) -> Domain:
@@ -171,4 +188,4 @@ def _individuals(
     return result
 
 
-__all__ = ["load_domain", "load_sources"]
+__all__ = ["load_domain", "load_sources", "validate_ontology"]

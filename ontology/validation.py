@@ -13,11 +13,10 @@ import enum
 from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 from rdflib import OWL, RDF, Graph, Literal, URIRef
 
-from ontology.errors import OntologyFileError, did_you_mean
+from ontology.errors import did_you_mean
 from ontology.schema import (
     CORE_NAMESPACES,
     ROOT_NAMES,
@@ -55,26 +54,6 @@ class Problem:
         where = f"{self.file}: {self.term}: " if self.term else f"{self.file}: "
         prefix = "warning: " if self.severity is Severity.WARNING else ""
         return f"{where}{prefix}{self.message}"
-
-
-def validate_ontology(path: str | Path) -> list[Problem]:
-    """Every problem of one ontology file (checked together with the core), errors first.
-
-    Args:
-        path: a path to a ``.ttl``/``.owl``/``.rdf``/``.nt`` file, or a bundled name.
-
-    Returns:
-        The problems, errors before warnings; an empty list means the file is a valid domain.
-        A file that cannot be read at all gives a single problem without term.
-    """
-    from ontology.loader import load_sources  # the loader imports this module
-    from ontology.parsing import resolve
-
-    try:
-        loaded = load_sources([resolve(path)])
-    except OntologyFileError as error:
-        return [Problem(error.file, "", error.reason)]
-    return loaded.problems
 
 
 def format_failure(errors: list[Problem]) -> str:

@@ -1,6 +1,6 @@
 """`ReasonerSnapshot`: the whole mutable state of a `GeometricReasoner` at one moment.
 
-A simulation resets the world about a hundred times a second (scenarios/snapshot.py), so a
+A simulation resets the world about a hundred times a second (`scenarios.world.snapshot`), so a
 restore must be both *exact* (the same calls after it give byte-identical update reports and
 knowledge-base writes as the first time, whatever happened in between) and *cheap* (a tenth
 of a millisecond or two for the flat, not the fifth of a second a rebuild costs).
@@ -22,8 +22,8 @@ it is told the poses of the bodies and agents that differ from the snapshot's, e
 tells it.
 
 Not in a snapshot: the knowledge base (restore its graphs yourself, as
-`scenarios.snapshot.WorldSnapshot` does: the reasoner only writes what differs from what it last
-wrote, so after a restore the graphs must be those of the snapshot's moment), and the counters
+`scenarios.world.snapshot.WorldSnapshot` does: the reasoner only writes what differs from what it
+last wrote, so after a restore the graphs must be those of the snapshot's moment), and the counters
 of work done (``RayCaster.rays_cast``, ``cold_builds``, ``ReachModel.fcl_calls``), which keep
 counting so that a benchmark sees the work of every run; ``UpdateReport.rays`` is a difference
 within one update and does not depend on them.

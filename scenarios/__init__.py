@@ -5,10 +5,10 @@
 'ROBOT'
 """
 
-from scenarios.context import LoaderConfig
 from scenarios.errors import Problem, ScenarioError
-from scenarios.loader import bundled_scenarios, load_scenario, validate_scenario
-from scenarios.model import (
+from scenarios.format.context import LoaderConfig
+from scenarios.format.loader import bundled_scenarios, load_scenario, validate_scenario
+from scenarios.format.model import (
     AgentDef,
     DoorDef,
     Event,

@@ -76,7 +76,7 @@ class RecordingKB:
 class SwitchableKB:
     """A real KB in front of which the tests switch to a scratch KB while they disturb the
     world between a snapshot and its restore: that stands for the KB's own reset (not the
-    reasoner's job; scenarios.snapshot does it), so the real KB ends up with the snapshot's
+    reasoner's job; scenarios.world.snapshot does it), so the real KB ends up with the snapshot's
     writes and the replay's, as after a fresh replay."""
 
     def __init__(self, real, scratch) -> None:
