@@ -59,7 +59,7 @@ from his.acts import DialogueAct, Item
 from his.history import GROUNDED
 from his.matching import Matcher
 from his.partitions import Partition
-from his.summary import SUMMARY_ACTIONS, Situation, SummaryState
+from his.summary import SUMMARY_ACTIONS, BeliefAnalysis, SummaryState
 from his.taskmodel import DESTINATION, OBJECT, TASK, TYPE, TaskModel
 from ontology.domain import Kind
 
@@ -105,19 +105,19 @@ class Mapped:
     tell: tuple[str, tuple[tuple[str, str], ...]] | None = None
 
 
-def _per_situation(method: Callable[..., T]) -> Callable[..., T]:
-    """Memoises a `Mapper` method for the current situation: the compatibility test maps
+def _per_analysis(method: Callable[..., T]) -> Callable[..., T]:
+    """Memoises a `Mapper` method for the current analysis: the compatibility test maps
     several actions per turn, and each needs the same analysis of the top partition."""
     name = method.__name__
 
     @functools.wraps(method)
-    def wrapper(self: Mapper, situation: Situation, *args: object) -> T:
-        if self._memo_for is not situation:
-            self._memo_for = situation
+    def wrapper(self: Mapper, analysis: BeliefAnalysis, *args: object) -> T:
+        if self._memo_for is not analysis:
+            self._memo_for = analysis
             self._memo = {}
         key = (name, args)
         if key not in self._memo:
-            self._memo[key] = method(self, situation, *args)
+            self._memo[key] = method(self, analysis, *args)
         return self._memo[key]  # type: ignore[return-value]
 
     return wrapper
@@ -133,7 +133,7 @@ class Mapper:
         self._attributes = tuple(s.name for s in model.of_kind("attribute"))
         self._relations = tuple(s.name for s in model.of_kind("relation"))
         self._rooms = frozenset(matcher.kb.individuals(Kind.ROOM))  # type: ignore[attr-defined]
-        self._memo_for: Situation | None = None
+        self._memo_for: BeliefAnalysis | None = None
         self._memo: dict[tuple[str, tuple[object, ...]], object] = {}
 
     # ------------------------------------------------------------------ shared analysis
@@ -169,18 +169,18 @@ class Mapper:
                 return name
         return None
 
-    @_per_situation
+    @_per_analysis
     def _discriminating(
-        self, situation: Situation, things: tuple[str, ...] | None = None
+        self, analysis: BeliefAnalysis, things: tuple[str, ...] | None = None
     ) -> str | None:
         """The slot whose values tell the candidates (or ``things``) apart best (attributes
         before relations; most distinct values first); None when they are indistinguishable."""
-        candidates = situation.candidates if things is None else things
+        candidates = analysis.candidates if things is None else things
         if len(candidates) < 2:
             return None
         best: tuple[int, int, str] | None = None
         for order, slot in enumerate((*self._attributes, *self._relations)):
-            if situation.top.positive(slot):
+            if analysis.top.positive(slot):
                 continue
             distinct = {self._values(c, slot) for c in candidates}
             distinct.discard(frozenset())
@@ -188,38 +188,38 @@ class Mapper:
                 best = (len(distinct), -order, slot)
         return best[2] if best else None
 
-    @_per_situation
-    def referent(self, situation: Situation) -> str | None:
+    @_per_analysis
+    def referent(self, analysis: BeliefAnalysis) -> str | None:
         """The object the command is about: the one candidate, or the first of candidates
         nothing tells apart (any of them will do)."""
-        if len(situation.candidates) == 1:
-            return situation.candidates[0]
-        if situation.candidates and self._discriminating(situation) is None:
-            return situation.candidates[0]
+        if len(analysis.candidates) == 1:
+            return analysis.candidates[0]
+        if analysis.candidates and self._discriminating(analysis) is None:
+            return analysis.candidates[0]
         return None
 
-    @_per_situation
-    def _request_slot(self, situation: Situation) -> str | None:
-        top = situation.top
+    @_per_analysis
+    def _request_slot(self, analysis: BeliefAnalysis) -> str | None:
+        top = analysis.top
         task, destination, _ = self._command(top)
         if task is None:
             return TASK
-        if len(situation.candidates) != 1 and self.referent(situation) is None:
+        if len(analysis.candidates) != 1 and self.referent(analysis) is None:
             if not top.positive(TYPE) and not top.positive(OBJECT):
                 return TYPE
             # nothing matches: ask what tells apart the objects that fit once the location,
             # which may be a false belief, is dropped
-            things = None if situation.candidates else tuple(sorted(self._relaxed(situation.top)))
-            slot = self._discriminating(situation, things)
+            things = None if analysis.candidates else tuple(sorted(self._relaxed(analysis.top)))
+            slot = self._discriminating(analysis, things)
             if slot is not None:
                 return slot
         if self.model.needs_destination(task) and destination is None:
             return DESTINATION
         return None
 
-    @_per_situation
-    def _confirm_item(self, situation: Situation) -> tuple[str, str] | None:
-        top, history, belief = situation.top, situation.history, situation.belief
+    @_per_analysis
+    def _confirm_item(self, analysis: BeliefAnalysis) -> tuple[str, str] | None:
+        top, history, belief = analysis.top, analysis.history, analysis.belief
         # once the object itself is grounded, its description no longer matters: only the
         # command (task, destination) is worth confirming
         identified = top.value(OBJECT) is not None and history.state(OBJECT) == GROUNDED
@@ -235,11 +235,11 @@ class Mapper:
                     best = (score, order, slot, value)
         return (best[2], best[3]) if best else None
 
-    @_per_situation
-    def _select_items(self, situation: Situation) -> tuple[Item, ...] | None:
-        candidates = situation.candidates
+    @_per_analysis
+    def _select_items(self, analysis: BeliefAnalysis) -> tuple[Item, ...] | None:
+        candidates = analysis.candidates
         if 2 <= len(candidates) <= 3:
-            slot = self._discriminating(situation)
+            slot = self._discriminating(analysis)
             if slot is not None:
                 values = []
                 for thing in candidates:
@@ -247,13 +247,13 @@ class Mapper:
                     if own and own[0] not in values:
                         values.append(own[0])
                 if len(values) == len(candidates):
-                    return (*self._context(situation.top), *(Item(slot, v) for v in values))
-        second = situation.second
-        if second is not None and situation.b_second > 0:
+                    return (*self._context(analysis.top), *(Item(slot, v) for v in values))
+        second = analysis.second
+        if second is not None and analysis.b_second > 0:
             for slot in self.model.slots:  # the command is confirmed, not selected
                 if slot in (OBJECT, TASK, DESTINATION) or not self.model.slots[slot].functional:
                     continue
-                a, b = situation.top.value(slot), second.value(slot)
+                a, b = analysis.top.value(slot), second.value(slot)
                 if a and b and a != b:
                     return (Item(slot, a), Item(slot, b))
         return None
@@ -264,44 +264,46 @@ class Mapper:
         return (Item(TYPE, kind),) if kind else ()
 
     # ------------------------------------------------------------------ compatibility
-    def admissible(self, state: SummaryState, situation: Situation, memory: Memory) -> list[str]:
+    def admissible(
+        self, state: SummaryState, analysis: BeliefAnalysis, memory: Memory
+    ) -> list[str]:
         """The summary actions the top hypotheses support, in `SUMMARY_ACTIONS` order."""
         if not memory.started:
             return ["greet"]
-        _, _, complete = self._command(situation.top)
-        referent = self.referent(situation)
+        _, _, complete = self._command(analysis.top)
+        referent = self.referent(analysis)
         ok = {"bye"}
         if memory.last_act is not None:
             ok.add("repeat")
-        request = self._request_slot(situation) is not None
-        confirm = self._confirm_item(situation) is not None
+        request = self._request_slot(analysis) is not None
+        confirm = self._confirm_item(analysis) is not None
         if request:
             ok.add("request")
         if confirm:
             ok.add("confirm")
         if request and confirm:
             ok.add("confreq")
-        if self._select_items(situation) is not None:
+        if self._select_items(analysis) is not None:
             ok.add("select")
         if referent is not None and complete:
             ok.add("execute")
-        if referent is not None and self._offered_task(situation.top) is not None:
+        if referent is not None and self._offered_task(analysis.top) is not None:
             ok.add("offer")
         if state.h_status == "requested" and referent is not None:
             ok.add("inform")
-        if not situation.candidates and self._describes(situation.top) and (
-            situation.top.key not in memory.unmatched or len(self._relaxed(situation.top)) == 1
+        if not analysis.candidates and self._describes(analysis.top) and (
+            analysis.top.key not in memory.unmatched or len(self._relaxed(analysis.top)) == 1
         ):
             ok.add("inform")
         if (
             self.belief_aware
-            and situation.divergent is not None
-            and situation.divergent not in memory.denied
+            and analysis.divergent is not None
+            and analysis.divergent not in memory.denied
         ):
             ok.add("inform-divergent-belief")
         # never the same question twice in a row: "repeat" is there for that
         for action in sorted(ok - _MAY_REPEAT):
-            if self.act(action, situation, memory).act == memory.last_act:
+            if self.act(action, analysis, memory).act == memory.last_act:
                 ok.discard(action)
         return [a for a in SUMMARY_ACTIONS if a in ok]
 
@@ -311,9 +313,9 @@ class Mapper:
         ) or bool(top.positive(OBJECT))
 
     # ------------------------------------------------------------------ mapping
-    def act(self, action: str, situation: Situation, memory: Memory) -> Mapped:
+    def act(self, action: str, analysis: BeliefAnalysis, memory: Memory) -> Mapped:
         """The system act of a summary action (which must be admissible)."""
-        top = situation.top
+        top = analysis.top
         task, destination, _ = self._command(top)
         if action == "greet":
             return Mapped(DialogueAct("hello"))
@@ -325,7 +327,7 @@ class Mapper:
                 return Mapped(DialogueAct("request", (Item(TASK),)))
             return Mapped(last)
         if action in ("offer", "execute"):
-            thing = self.referent(situation) or situation.candidates[0]
+            thing = self.referent(analysis) or analysis.candidates[0]
             task = self._offered_task(top) if action == "offer" else task
             task = task or next(iter(self.model.actions))
             moving = self.model.needs_destination(task)
@@ -340,10 +342,10 @@ class Mapper:
                 return Mapped(act, command=(self.model.action(task) or "bring", thing, to))
             return Mapped(act)
         if action == "request":
-            slot = self._request_slot(situation) or TASK
-            return Mapped(DialogueAct("request", (Item(slot), *self._about(situation, slot))))
+            slot = self._request_slot(analysis) or TASK
+            return Mapped(DialogueAct("request", (Item(slot), *self._about(analysis, slot))))
         if action in ("confirm", "confreq"):
-            found = self._confirm_item(situation)
+            found = self._confirm_item(analysis)
             slot, value = found if found else (TASK, task or "")
             items = [Item(slot, value)]
             if slot == DESTINATION and task:
@@ -351,25 +353,25 @@ class Mapper:
             if slot != TYPE:
                 items += self._context(top)
             if action == "confreq":
-                items.append(Item(self._request_slot(situation) or TASK))
+                items.append(Item(self._request_slot(analysis) or TASK))
             return Mapped(DialogueAct(action, tuple(items)))
         if action == "select":
-            return Mapped(DialogueAct("select", self._select_items(situation) or ()))
+            return Mapped(DialogueAct("select", self._select_items(analysis) or ()))
         if action == "inform":
-            return self._inform(situation)
+            return self._inform(analysis)
         if action == "inform-divergent-belief":
-            return self._deny(situation)
+            return self._deny(analysis)
         raise ValueError(f"unknown summary action {action!r}")  # guarded by the policy
 
-    def _about(self, situation: Situation, slot: str) -> tuple[Item, ...]:
+    def _about(self, analysis: BeliefAnalysis, slot: str) -> tuple[Item, ...]:
         """Context items of a request: the task, and the object (its id when known, else
         its type and attributes as said)."""
-        top = situation.top
+        top = analysis.top
         items: list[Item] = []
         task = top.value(TASK)
         if task and slot != TASK:
             items.append(Item(TASK, task))
-        thing = self.referent(situation) if slot == DESTINATION else None
+        thing = self.referent(analysis) if slot == DESTINATION else None
         if thing:
             items.append(Item(OBJECT, thing))
             return tuple(items)
@@ -387,10 +389,10 @@ class Mapper:
         specific = [(r, o) for r, o in facts if o not in self._rooms]
         return specific or list(facts)
 
-    def _inform(self, situation: Situation) -> Mapped:
-        top = situation.top
-        thing = self.referent(situation) if situation.candidates else None
-        if thing is None and not situation.candidates:
+    def _inform(self, analysis: BeliefAnalysis) -> Mapped:
+        top = analysis.top
+        thing = self.referent(analysis) if analysis.candidates else None
+        if thing is None and not analysis.candidates:
             relaxed = self._relaxed(top)
             if len(relaxed) == 1:
                 thing = next(iter(relaxed))
@@ -400,7 +402,7 @@ class Mapper:
                 for value in sorted(top.positive(slot.name)):
                     items.append(Item(slot.name, value))
             return Mapped(DialogueAct("inform", tuple(items)))
-        asked = situation.history.requested
+        asked = analysis.history.requested
         facts = self._located(thing)
         items = [Item(OBJECT, thing)]
         static = [s for s in asked if s not in self._relations and s != OBJECT]
@@ -420,11 +422,11 @@ class Mapper:
             return static
         return self.matcher.candidates(top.dropping(frozenset((*self._relations, OBJECT))))
 
-    def _deny(self, situation: Situation) -> Mapped:
-        thing = situation.divergent or (situation.candidates[0] if situation.candidates else "")
+    def _deny(self, analysis: BeliefAnalysis) -> Mapped:
+        thing = analysis.divergent or (analysis.candidates[0] if analysis.candidates else "")
         facts = self._located(thing)
         wrong = [
-            (r, v) for r in self._relations for v in sorted(situation.top.positive(r))
+            (r, v) for r in self._relations for v in sorted(analysis.top.positive(r))
             if (r, v) not in facts
         ]
         if not wrong:  # she described it otherwise: state her diverging facts

@@ -242,21 +242,12 @@ class ObservationModel:
                 return None
         return target
 
-    def likelihood(
-        self,
-        act: DialogueAct,
-        partition: Partition,
-        system_act: DialogueAct | None,
-        accepted: str | None,
-    ) -> float:
-        """M(u, p, a_m), a product of 1s and εs."""
-        return self.prepare(act, system_act, accepted)(partition)
-
     def prepare(
         self, act: DialogueAct, system_act: DialogueAct | None, accepted: str | None
     ) -> Callable[[Partition], float]:
-        """`likelihood` for one reading and system act, as a function of the partition:
-        what does not depend on the partition is worked out once for every partition."""
+        """M(u, p, a_m) for one reading and system act, as a function of the partition (a
+        product of 1s and εs): what does not depend on the partition is worked out once, for
+        every partition of the turn."""
         eps = self.epsilon
         user = self.matcher.user
         needs_destination = self.model.needs_destination
@@ -533,7 +524,7 @@ class BeliefState:
         acts: Sequence[DialogueAct],
         accepted: Iterable[str | None],
     ) -> tuple[tuple[str, str], ...]:
-        """Every (slot, value) whose relation to a partition `ObservationModel.likelihood` or
+        """Every (slot, value) whose relation to a partition `ObservationModel.prepare`'s M or
         `his.history.Transition` reads this turn: the system act's proposals and
         alternatives, the readings' values, the objects they accept."""
         relevant: dict[tuple[str, str], None] = dict.fromkeys(

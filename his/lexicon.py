@@ -16,7 +16,7 @@ from __future__ import annotations
 import enum
 import functools
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from types import MappingProxyType
@@ -405,10 +405,6 @@ class Lexicon:
         """Whether a class is furniture, a container or a room."""
         dclass = self.domain.classes.get(class_name)
         return dclass is not None and bool(dclass.kinds & _LANDMARK_KINDS)
-
-    def lookup(self, words: Sequence[str]) -> tuple[Entry, ...]:
-        """The meanings of a phrase (normalised words), empty when unknown."""
-        return self.phrases.get(tuple(words), ())
 
 
 def _variants(word: str) -> set[str]:

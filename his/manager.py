@@ -41,7 +41,7 @@ from his.lexicon import Lexicon
 from his.matching import Matcher
 from his.parser import Parser
 from his.policy import Policy
-from his.summary import Situation, SummaryState, summarise
+from his.summary import BeliefAnalysis, SummaryState, summarise_belief
 from his.taskmodel import TaskModel
 from ontology.domain import Domain
 from ontology.errors import BahisError
@@ -201,9 +201,9 @@ class DialogueManager:
         return self._state
 
     @property
-    def situation(self) -> Situation:
+    def analysis(self) -> BeliefAnalysis:
         """The analysis behind the summary state (top partitions, matches), for inspection."""
-        return self._situation
+        return self._analysis
 
     # ------------------------------------------------------------------ one turn
     def respond(self, user_input: str | NBest, pointing: str | None = None) -> SystemTurn:
@@ -235,7 +235,7 @@ class DialogueManager:
 
     def admissible(self) -> list[str]:
         """The summary actions the compatibility test allows now."""
-        return self.mapper.admissible(self._state, self._situation, self.memory)
+        return self.mapper.admissible(self._state, self._analysis, self.memory)
 
     def perform(self, summary_action: str) -> SystemTurn:
         """Map a summary action to a system act, say it, and execute it if it is a command.
@@ -252,12 +252,12 @@ class DialogueManager:
                 f"summary action {summary_action!r} is not admissible now "
                 f"(admissible: {', '.join(admissible)})"
             )
-        state, situation = self._state, self._situation
-        mapped: Mapped = self.mapper.act(summary_action, situation, self.memory)
+        state, analysis = self._state, self._analysis
+        mapped: Mapped = self.mapper.act(summary_action, analysis, self.memory)
         if summary_action == "inform-divergent-belief":
             self.memory.denied.add(mapped.act.value("object") or "")
         if mapped.act.type == "inform" and mapped.act.value("object") == NONE:
-            self.memory.unmatched.add(situation.top.key)
+            self.memory.unmatched.add(analysis.top.key)
         if summary_action != "repeat":
             self._pending = mapped.tell
         text = self.generator.text(mapped.act, self._context)
@@ -295,7 +295,7 @@ class DialogueManager:
             return NBest()
 
     def _summarise(self) -> None:
-        self._state, self._situation = summarise(
+        self._state, self._analysis = summarise_belief(
             self.belief, self.matcher, self.config.belief_aware, self.memory.turn
         )
 

@@ -450,7 +450,8 @@ class Matcher:
         return mine | unknown
 
     def user_mask(self, partition: Partition) -> int:
-        """`user_candidates` as a mask."""
+        """The objects the partition picks in the user's effective view (see `user_view`), as a
+        mask, by atom algebra."""
         node = self._nodes.get(partition)
         if node is None:
             node = self._nodes[partition] = [None, None, None]
@@ -472,10 +473,6 @@ class Matcher:
             found = self._effective(partition, hers, robot)
         node[2] = found
         return found
-
-    def user_candidates(self, partition: Partition) -> frozenset[str]:
-        """`candidates` in the user's effective view (see `user_view`), by atom algebra."""
-        return self.objects(self.user_mask(partition))
 
     def user_view(self, partition: Partition) -> frozenset[str]:
         """What the partition picks in the user's *effective* view.

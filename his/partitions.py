@@ -236,11 +236,6 @@ class Partition:
         `parent` was asked for), else None; a cheap look-up that never builds a partition."""
         return self._parent
 
-    @property
-    def last_slot(self) -> str | None:
-        """The slot of the last split (the one a merge with the sibling forgets)."""
-        return self.lineage[-1].slot if self.lineage else None
-
 
 class SortKey:
     """Orders partitions as their `Partition.key` does, but computes the keys only when it

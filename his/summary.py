@@ -148,7 +148,7 @@ class SummaryState:
 
 
 @dataclass(frozen=True)
-class Situation:
+class BeliefAnalysis:
     """Everything the compatibility test and the mapping need about one turn's belief.
 
     Attributes:
@@ -204,10 +204,10 @@ def goals(
     return sorted(((p, b) for p, b in grouped.values()), key=lambda pb: (-pb[1], pb[0].key))
 
 
-def summarise(
+def summarise_belief(
     belief: BeliefState, matcher: Matcher, belief_aware: bool, turn: int
-) -> tuple[SummaryState, Situation]:
-    """The summary state of a belief, and the situation behind it."""
+) -> tuple[SummaryState, BeliefAnalysis]:
+    """The summary state of a belief, and the analysis behind it."""
     ranking = goals(belief, matcher, belief_aware)
     top, b_top = ranking[0]
     second, b_second = ranking[1] if len(ranking) > 1 else (None, 0.0)
@@ -237,10 +237,10 @@ def summarise(
         d_status=d_status,
         turn=turn,
     )
-    situation = Situation(
+    analysis = BeliefAnalysis(
         top=top, b_top=b_top, second=second, b_second=b_second, user_act=user_act,
         history=history, robot=robot, user=user, candidates=tuple(sorted(candidates)),
         divergent=divergent, p_status=p_status, h_status=h_status, d_status=d_status,
         belief=belief,
     )
-    return state, situation
+    return state, analysis

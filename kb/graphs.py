@@ -14,7 +14,7 @@ bahis:MovableObject``), and matching "a book" is one triple pattern instead of a
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 
 from rdflib import OWL, RDF, RDFS, SKOS, Graph, Literal, URIRef
 
@@ -97,7 +97,3 @@ def record_seq(iri: str) -> int:
     tail = iri[len(RECORD_PREFIX) :] if iri.startswith(RECORD_PREFIX) else ""
     return int(tail) if tail.isdigit() else 0
 
-
-def attribute_pairs(values: Mapping[URIRef, Iterable[URIRef]]) -> list[tuple[URIRef, URIRef]]:
-    """Flattens ``{attribute: values}`` into ``(attribute, value)`` pairs."""
-    return [(a, v) for a, vs in values.items() for v in vs]

@@ -49,8 +49,8 @@ from kb.stores import Backend, ClosedBackend, Quad, Row, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
-    BeliefState,
     FactsInput,
+    GraphMirror,
     check_cause,
     check_step,
     resolve_facts,
@@ -103,7 +103,7 @@ class KnowledgeBase:
         self._lock = threading.RLock()
         self._backend: Backend = open_store(config)
         self._catalog = Catalog(domain)
-        self._state = BeliefState()
+        self._mirror = GraphMirror()
         self._subscribers: list[Callable[[BeliefChange], None]] = []
         self._seq = 0
         self._match_cache: dict[tuple[Description, URIRef], str] = {}
@@ -140,7 +140,7 @@ class KnowledgeBase:
     def _sync(self) -> None:
         """Rebuilds the registry and the write-side mirror from the store's contents."""
         self._catalog.sync(self._backend.select)
-        self._state.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
+        self._mirror.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
         self._repair_digests()
         records = self._backend.select(last_record_query())
         self._seq = max((record_seq(r or "") for (r,) in records), default=0)
@@ -157,10 +157,10 @@ class KnowledgeBase:
         divergence plan trusts them (`kb.divergence`). One transaction, nothing when all agree.
         """
         diffs = []
-        for graph in self._state.graphs():
-            subjects = self._state.subjects(graph)
+        for graph in self._mirror.graphs():
+            subjects = self._mirror.subjects(graph)
             expected = {s: with_digest(pairs, self._compared) for s, pairs in subjects.items()}
-            diff = self._state.diff(graph, expected)
+            diff = self._mirror.diff(graph, expected)
             if diff.new:
                 diffs.append(diff)
         if diffs:
@@ -168,7 +168,7 @@ class KnowledgeBase:
                 [q for d in diffs for q in d.removed], [q for d in diffs for q in d.added]
             )
             for diff in diffs:
-                self._state.commit(diff)
+                self._mirror.commit(diff)
 
     @property
     def _names(self) -> Names:
@@ -401,7 +401,7 @@ class KnowledgeBase:
         """The robot tells her where ``subject`` is: its own spatial facts, as "told"."""
         with self._lock:
             entry = self._names.resolve(subject, "subject")
-            pairs = self._state.pairs(GRAPH_ROBOT, entry.iri)
+            pairs = self._mirror.pairs(GRAPH_ROBOT, entry.iri)
             facts = [
                 (self._relation_by_iri[str(p)].name, self._names.name_of(str(o)))
                 for p, o in sorted(pairs)
@@ -423,7 +423,7 @@ class KnowledgeBase:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
             graph = agent_graph(human.name)
-            current = self._state.pairs(graph, entry.iri)
+            current = self._mirror.pairs(graph, entry.iri)
             new = withdrawn(current, self._spatial, self._implied)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
         self._notify(notes)
@@ -455,11 +455,11 @@ class KnowledgeBase:
         Each subject's digest (`kb.updates.with_digest`) is part of its desired pairs, so it
         changes exactly when the compared facts do, in the same transaction.
         """
-        state, compared = self._state, self._compared
+        mirror, compared = self._mirror, self._compared
         desired = {
-            s: with_digest(pairs, compared, state.pairs(graph, s)) for s, pairs in desired.items()
+            s: with_digest(pairs, compared, mirror.pairs(graph, s)) for s, pairs in desired.items()
         }
-        diff = state.diff(graph, desired)
+        diff = mirror.diff(graph, desired)
         if not diff.new:
             return [], []
         records: list[Quad] = []
@@ -471,7 +471,7 @@ class KnowledgeBase:
                 records += record_quads(self._seq, agent.iri, subject, how, step, cause)
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
         self._backend.apply(diff.removed, diff.added + records)
-        self._state.commit(diff)
+        self._mirror.commit(diff)
         if graph == GRAPH_ROBOT:
             self._divergence_view.touch_all(diff.changed)
         else:

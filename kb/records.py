@@ -9,8 +9,6 @@ How = Literal["perceived", "told", "injected", "withdrawn"]
 """Why a human's belief changed: she saw it, the robot told her, the scenario injected it, or
 she saw that the thing is not where she believed (her belief became unknown)."""
 
-HOWS: tuple[str, ...] = ("perceived", "told", "injected", "withdrawn")
-
 
 class Fact(NamedTuple):
     """One dynamic fact ``(subject, relation, object)`` in local names.

@@ -162,8 +162,12 @@ class Diff:
         return list(self.new)
 
 
-class BeliefState:
-    """The mirror of the dynamic graphs (robot and humans)."""
+class GraphMirror:
+    """The mirror of the dynamic graphs (robot and humans): graph -> subject -> stored pairs.
+
+    Not anyone's beliefs (those are the graphs themselves): the triples the store holds, kept
+    in Python so that a write is a diff.
+    """
 
     def __init__(self) -> None:
         self._graphs: dict[URIRef, dict[URIRef, frozenset[Pair]]] = {}

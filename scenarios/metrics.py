@@ -302,7 +302,7 @@ class OraclePolicy(Policy):
 
     def _preview(self, action: str) -> Any:
         manager = self._manager
-        return manager.mapper.act(action, manager.situation, manager.memory)
+        return manager.mapper.act(action, manager.analysis, manager.memory)
 
     def _act(self, state: SummaryState, admissible: tuple[str, ...]) -> str:
         if self._goal is None or self._manager is None:

@@ -66,7 +66,7 @@ def test_an_object_she_never_saw_is_no_divergence() -> None:
     m = manager(kb, "ba-hdc")
     m.start()
     state = m.observe("bring me a book")
-    assert state.d_status == "consistent" and len(m.situation.candidates) == 4
+    assert state.d_status == "consistent" and len(m.analysis.candidates) == 4
 
 
 def test_hdc_offers_the_red_book_first_and_needs_more_turns() -> None:

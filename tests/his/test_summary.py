@@ -43,8 +43,8 @@ def test_statuses_on_the_false_belief_request(kb, policy) -> None:
     assert state.h_status == "informed" and state.b_top > 0.9
     if policy == "ba-hdc":
         assert state.d_status == "divergent"
-        assert m.situation.robot == {"RED_BOOK"} and m.situation.user == {"BROWN_BOOK"}
-        assert m.situation.divergent == "BROWN_BOOK"
+        assert m.analysis.robot == {"RED_BOOK"} and m.analysis.user == {"BROWN_BOOK"}
+        assert m.analysis.divergent == "BROWN_BOOK"
         assert "inform-divergent-belief" in m.admissible()
     else:
         assert state.d_status == "none"
