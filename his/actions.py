@@ -132,7 +132,7 @@ class Mapper:
         self.belief_aware = belief_aware
         self._attributes = tuple(s.name for s in model.of_kind("attribute"))
         self._relations = tuple(s.name for s in model.of_kind("relation"))
-        self._rooms = frozenset(matcher.kb.individuals(Kind.ROOM))  # type: ignore[attr-defined]
+        self._rooms = frozenset(matcher.kb.individuals(Kind.ROOM))
         self._memo_for: BeliefAnalysis | None = None
         self._memo: dict[tuple[str, tuple[object, ...]], object] = {}
 

@@ -15,7 +15,9 @@ The three steps `observe`, `admissible` and `perform` are public, so a learning 
 (issue 5) can put its own agent between them; `respond` is the three in a row with the policy.
 
 The task model and the lexicon are read from the KB once, at construction: rebuild the manager
-when individuals are added; `start` (a new dialogue) and `refresh` re-read the dynamic graphs.
+when individuals are added. `start` (a new dialogue) and `refresh` check whether the dynamic
+graphs changed (`kb.revision`, no query) and read again only a graph in a state not seen
+before (his/matching.py), so a new dialogue on an unchanged world costs no query.
 
 Example (``kb`` holding the flat with ROBOT and ALICE, as in tests/his/dialogue_world.py)::
 
@@ -37,6 +39,7 @@ from his.belief import BeliefState
 from his.config import DialogueConfig
 from his.errors import DialogueError, PolicyError, UnknownNameError
 from his.generator import GenerationContext, Generator
+from his.kb_protocol import DialogueKB
 from his.lexicon import Lexicon
 from his.matching import Matcher
 from his.parser import Parser
@@ -106,7 +109,7 @@ class DialogueManager:
     """The belief-aware HIS dialogue manager for one user.
 
     Args:
-        kb: the `kb.KnowledgeBase` (the robot's graph, the user's graph, the static one).
+        kb: the knowledge base (`kb.KnowledgeBase`, or anything that is a `DialogueKB`).
         domain: the `Domain` the KB was built from (slots, values and words come from it).
         user: the id of the human the robot talks to (one of ``kb.humans``).
         policy: the policy (`his.policy.make_policy`).
@@ -124,7 +127,7 @@ class DialogueManager:
 
     def __init__(
         self,
-        kb: object,
+        kb: DialogueKB,
         domain: Domain,
         user: str,
         policy: Policy,
@@ -134,7 +137,7 @@ class DialogueManager:
         generator: Generator | None = None,
         step: int = 0,
     ) -> None:
-        humans = tuple(kb.humans)  # type: ignore[attr-defined]
+        humans = tuple(kb.humans)
         if user not in humans:
             raise UnknownNameError("user", str(user), humans)
         if not isinstance(policy, Policy):
@@ -146,7 +149,7 @@ class DialogueManager:
                 f"DialogueConfig(belief_aware=True)"
             )
         try:
-            self._step = operator.index(step)  # type: ignore[arg-type]
+            self._step = operator.index(step)
         except TypeError:
             raise DialogueError(f"step must be a non-negative integer, got {step!r}") from None
         if self._step < 0:
@@ -180,13 +183,17 @@ class DialogueManager:
         self._summarise()
 
     def start(self) -> SystemTurn:
-        """Begin a new dialogue (forgetting any previous one): the robot's greeting."""
+        """Begin a new dialogue (forgetting any previous one): the robot's greeting.
+
+        What the KB changed since the last dialogue is seen; what it did not is not read
+        again (see the module docstring)."""
         self.matcher.refresh()
         self._reset()
         return self.perform(self.policy.act(self._state, self.admissible()))
 
     def refresh(self) -> None:
-        """Re-read the knowledge base (call it when the world changed during a dialogue)."""
+        """See what changed in the knowledge base (call it when the world changed during a
+        dialogue: between refreshes the manager keeps what it read)."""
         self.matcher.refresh()
         self._summarise()
 
@@ -313,6 +320,6 @@ class DialogueManager:
         if accepted != thing or best.type not in ("affirm", "inform"):
             return
         cause = f"dialogue turn {self.memory.turn}: the robot told {self.user} where {thing} is"
-        self.kb.tell(self.user, {thing: list(facts)}, self._step, cause)  # type: ignore[attr-defined]
+        self.kb.tell(self.user, {thing: list(facts)}, self._step, cause)
         self.told.append((thing, facts))
         self.matcher.refresh()

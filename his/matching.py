@@ -5,7 +5,7 @@ matches no object, one or several there, and splitting a partition shares its be
 number of objects each half matches (spec/dialogue.md). The d-status matches the same
 description in the user's graph as well (DESIGN.md: SPARQL matching in both views).
 
-Two ways to match:
+Three ways to match:
 
 - ``candidates``: for priors, which are needed for every partition a split creates. A
   description is a conjunction, so its matching set is the intersection of the sets of its
@@ -13,8 +13,11 @@ Two ways to match:
   values mentioned in the dialogue): a relation atom is one cached `kb.match` in the view's
   graph, a type or attribute atom is read from the KB's registry of static attributes
   (`kb.class_of`, `kb.attributes_of`: no query), and a new partition costs set operations only.
-- ``match``: the whole description of the top partition in one `kb.match` per view, the
-  query the design names, cached by description.
+- ``match``: the whole description of the top partition in one `kb.match` in the robot's view
+  (the p-status), cached by description.
+- ``views``: the same description in the robot's view and in the user's at once, one
+  `kb.match_views` query across the two graphs that says per object where it matches (the
+  d-status: what she describes that the robot does not see there), cached by description.
 
 The identity rule: a partition that fixes ``object=X`` matches X alone, provided X has the
 partition's type and static attributes; its *location* constraints are not checked. Type and
@@ -28,26 +31,28 @@ object): a turn builds the sets of a hundred new partitions, and an ``&`` of two
 cheaper than a new frozenset (nor does it feed the garbage collector). The public methods
 return frozensets, built once per distinct mask.
 
-Caches live as long as the knowledge base does not change. Between turns it changes only when
-the dialogue tells the user something (the manager then calls `refresh`) or when the world
-moves under a running dialogue (the caller calls `DialogueManager.refresh`). `refresh` does
-not throw away what was read from a graph that is as it was: the first time a turn needs a
-view after a refresh, the view's facts are read (one `kb.facts` query, and `kb.known_subjects`
-for a user) and compared with those its cached matches were computed on; the matches of the
-last few states of each graph are kept, so the thousands of dialogues of a simulation, which
-all start from the same world, query each relation once. A user's view is not even read again
-when the KB has notified no change of her beliefs since (`kb.subscribe`).
+What was read from a graph is kept per *state* of the graph, keyed by the digest of its
+spatial facts and withdrawal markers (`kb.revision`, read from the KB's write-side mirror
+without a query): that is all a match depends on besides the static graph. `refresh` (a new
+dialogue, or the KB changed under a running one: `DialogueManager.refresh`) only makes each
+view check its digest again when next needed; a graph is read again (one `kb.facts` query, and
+`kb.known_subjects` for a user) only in a state it was not seen in among the last few. So a
+new dialogue on an unchanged world reads nothing, and the thousands of dialogues of a
+simulation, which start from the same world (reset between dialogues), query each relation
+once. Static knowledge is read again only when the KB received a declaration
+(`kb.declarations`).
 """
 
 from __future__ import annotations
 
-import weakref
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from types import MappingProxyType
 
+from his.kb_protocol import DialogueKB
 from his.partitions import Partition, Split
 from his.taskmodel import OBJECT, TYPE, TaskModel
-from kb import Description
+from kb import Description, MatchSide, Revision
 from ontology.domain import Kind
 
 ROBOT_VIEW = ""
@@ -59,66 +64,66 @@ _STATES = 8
 _FULL_CACHE = 512
 """At most this many whole-description matches are kept per state of a view."""
 
-Fingerprint = tuple[object, ...]
-
-
 class _View:
     """What the matcher read from one view's graph in one state of it.
 
     Attributes:
-        fingerprint: the graph's facts (and the user's known subjects) in that state.
+        digest: the state (`kb.Revision.digest`); None when the KB wrote to the graph while
+            it was being read (the view then serves one refresh only).
         facts: subject -> its spatial facts ``(relation, landmark)``, sorted.
         known: the things a user holds a belief about (None for the robot).
         atoms: ``(relation, landmark)`` -> mask of the objects in that relation.
-        full: description -> the objects matching it.
+        full: description -> the objects matching it (the robot's view).
+        sides: (the robot's digest, description) -> where it matches in the robot's view and
+            this one, by object (a user's view).
     """
 
-    __slots__ = ("fingerprint", "facts", "known", "atoms", "full")
+    __slots__ = ("digest", "facts", "known", "atoms", "full", "sides")
 
     def __init__(
         self,
-        fingerprint: Fingerprint,
+        digest: str | None,
         facts: dict[str, tuple[tuple[str, str], ...]],
         known: frozenset[str] | None,
     ) -> None:
-        self.fingerprint = fingerprint
+        self.digest = digest
         self.facts = facts
         self.known = known
         self.atoms: dict[tuple[str, str], int] = {}
         self.full: dict[Description, frozenset[str]] = {}
+        self.sides: dict[tuple[str, Description], Mapping[str, MatchSide]] = {}
 
 
-def _subscribe(matcher: Matcher) -> bool:
-    """Subscribes the matcher to the KB's notifications of changed beliefs (`kb.subscribe`),
-    holding it weakly (the KB must not keep a dead manager alive): the callback unsubscribes
-    itself once the matcher is gone. False when the KB offers no notifications."""
-    subscribe = getattr(matcher.kb, "subscribe", None)
-    if subscribe is None:
-        return False
-    ref = weakref.ref(matcher)
-    handle: list[Callable[[], None]] = []
+@dataclass(frozen=True)
+class Views:
+    """What a partition picks in the robot's view and in the user's (`Matcher.views`).
 
-    def note(change: object) -> None:
-        alive = ref()
-        if alive is not None:
-            alive.changed(str(getattr(change, "agent", "")))
-        elif handle:
-            handle.pop()()
+    Attributes:
+        robot: the objects it matches in the robot's view.
+        user: those it picks in the user's effective view (see `Matcher.views`).
+        hers_only: those of ``user`` that only her graph matches: she means an object that
+            is not where she believes (the d-status is ``divergent`` exactly when there is
+            one).
+    """
 
-    handle.append(subscribe(note))
-    return True
+    robot: frozenset[str]
+    user: frozenset[str]
+    hers_only: frozenset[str]
 
 
 class Matcher:
     """Cached matching of partitions in the robot's and one user's view.
 
     Args:
-        kb: the `kb.KnowledgeBase`.
+        kb: the knowledge base.
         model: the task model (which slots describe the object, of which kind).
         user: the id of the human the dialogue is with.
+
+    ``queries`` counts the queries it sent to the knowledge base (a new dialogue on an
+    unchanged world sends none).
     """
 
-    def __init__(self, kb: object, model: TaskModel, user: str) -> None:
+    def __init__(self, kb: DialogueKB, model: TaskModel, user: str) -> None:
         self.kb = kb
         self.model = model
         self.user = user
@@ -130,30 +135,22 @@ class Matcher:
         self._sorted_relations = tuple(sorted(self._relations))
         self.queries = 0
         self.generation = 0
-        self._names: tuple[str, ...] | None = None
-        self._changed: set[str] = set()
-        self._subscribed = _subscribe(self)
+        self._declarations = -1
         self.refresh()
 
     def refresh(self) -> None:
-        """Forget what was read from the dynamic graphs (the KB changed): each view is read
-        again when next needed, and its earlier matches reused if it is as it was.
+        """Check the knowledge base again when next needed (a new dialogue, or the KB
+        changed): each view compares its graph's digest with those it has read, and only a
+        new state of a graph is read (see the module docstring).
 
         ``generation`` counts the refreshes, so that caches built on top of the matcher
         (`his.belief.GoalPrior`) know when to forget theirs.
         """
         self.generation += 1
-        names = tuple(sorted(self.kb.individuals(Kind.MOVABLE)))  # type: ignore[attr-defined]
-        if names != self._names:  # new individuals: nothing read before holds
-            self._universe = frozenset(names)
-            self._names = names
-            self._bits = {name: 1 << i for i, name in enumerate(names)}
-            self._all = (1 << len(names)) - 1
-            self._sets: dict[int, frozenset[str]] = {}
-            self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
-            self._static_atoms: dict[tuple[str, str], int] = {}
-            self._stash: dict[str, dict[Fingerprint, _View]] = {}
-            self._last: dict[str, _View] = {}
+        declarations = self.kb.declarations
+        if declarations != self._declarations:  # new individuals: nothing read before holds
+            self._declarations = declarations
+            self._read_universe()
         self._views: dict[str, _View] = {}  # the views checked since this refresh
         # per partition: [robot's view, user's own view, user's effective view] (None: not
         # computed yet); one record per partition keeps a turn's look-ups few
@@ -162,52 +159,58 @@ class Matcher:
         self._descriptions: dict[Partition, Description] = {}
         self._known_mask: int | None = None
 
-    def changed(self, agent: str) -> None:
-        """Note that a human's beliefs changed (called by the KB's notifications)."""
-        self._changed.add(agent)
+    def _read_universe(self) -> None:
+        """The movable objects, and empty caches of what derives from static knowledge."""
+        names = tuple(sorted(self.kb.individuals(Kind.MOVABLE)))
+        self._universe = frozenset(names)
+        self._names = names
+        self._bits = {name: 1 << i for i, name in enumerate(names)}
+        self._all = (1 << len(names)) - 1
+        self._sets: dict[int, frozenset[str]] = {}
+        self._static: dict[str, tuple[str, Mapping[str, tuple[str, ...]]]] = {}
+        self._static_atoms: dict[tuple[str, str], int] = {}
+        self._stash: dict[str, dict[str, _View]] = {}
 
     def _view(self, view: str) -> _View:
         """The state of a view's graph, checked once per refresh (see the module docstring)."""
         found = self._views.get(view)
-        if found is not None:
-            return found
-        last = self._last.get(view)
-        if view != ROBOT_VIEW and self._subscribed and last is not None and (
-            view not in self._changed
-        ):
-            found = last  # the KB notified no change of her beliefs since it was read
-        else:
-            self._changed.discard(view)  # before reading: a change while reading re-marks it
-            fingerprint, rows, known = self._read(view)
-            stash = self._stash.setdefault(view, {})
-            found = stash.pop(fingerprint, None)
-            if found is None:
-                collected: dict[str, list[tuple[str, str]]] = {}
-                for facts in rows.values():
-                    for subject, relation, obj in facts:
-                        if relation in self._relations:
-                            collected.setdefault(subject, []).append((relation, obj))
-                graph = {k: tuple(sorted(v)) for k, v in collected.items()}
-                found = _View(fingerprint, graph, known)
-            stash[fingerprint] = found  # the most recent last
-            while len(stash) > _STATES:
-                del stash[next(iter(stash))]
-        self._last[view] = found
-        self._views[view] = found
+        if found is None:
+            found = self._views[view] = self._state(view)
         return found
 
-    def _read(self, view: str) -> tuple[Fingerprint, Mapping[str, list], frozenset[str] | None]:
-        """A view's facts (one query), and for a user the things she knows (one more)."""
+    def _state(self, view: str) -> _View:
+        """The view's graph as it is now: the one read before in a state of the same digest
+        (no query), else read now; the last few states of each graph are kept."""
+        agent = self.kb.robot if view == ROBOT_VIEW else view
+        before = self.kb.revision(agent)
+        stash = self._stash.setdefault(view, {})
+        found = stash.pop(before.digest, None)
+        if found is None:
+            found = self._read(view, agent, before)
+        if found.digest is not None:
+            stash[found.digest] = found  # the most recent last
+            while len(stash) > _STATES:
+                del stash[next(iter(stash))]
+        return found
+
+    def _read(self, view: str, agent: str, before: Revision) -> _View:
+        """A view's spatial facts (one query), and for a user the things she knows (one
+        more); keyed by the digest read ``before``, unless the KB wrote to the graph since."""
         kb = self.kb
-        agent = kb.robot if view == ROBOT_VIEW else view  # type: ignore[attr-defined]
-        rows = kb.facts(agent)  # type: ignore[attr-defined]
+        rows = kb.facts(agent)
         self.queries += 1
-        facts = tuple(fact for listed in rows.values() for fact in listed)
-        if view == ROBOT_VIEW:
-            return (facts,), rows, None
-        known = frozenset(kb.known_subjects(view))  # type: ignore[attr-defined]
-        self.queries += 1
-        return (facts, known), rows, known
+        collected: dict[str, list[tuple[str, str]]] = {}
+        for facts in rows.values():
+            for subject, relation, obj in facts:
+                if relation in self._relations:
+                    collected.setdefault(subject, []).append((relation, obj))
+        known = None
+        if view != ROBOT_VIEW:
+            known = frozenset(kb.known_subjects(view))
+            self.queries += 1
+        unchanged = kb.revision(agent).writes == before.writes
+        graph = {k: tuple(sorted(v)) for k, v in collected.items()}
+        return _View(before.digest if unchanged else None, graph, known)
 
     # ------------------------------------------------------------------ objects
     @property
@@ -219,8 +222,8 @@ class Matcher:
         """An object's class and static attributes (every value of each, sorted)."""
         found = self._static.get(name)
         if found is None:
-            cls = self.kb.class_of(name)  # type: ignore[attr-defined]
-            raw = self.kb.attributes_of(name)  # type: ignore[attr-defined]
+            cls = self.kb.class_of(name)
+            raw = self.kb.attributes_of(name)
             attributes = {
                 k: (v,) if isinstance(v, str) else tuple(sorted(v)) for k, v in raw.items()
             }
@@ -286,7 +289,7 @@ class Matcher:
 
     def _query(self, description: Description, agent: str | None) -> frozenset[str]:
         self.queries += 1
-        return frozenset(self.kb.match(description, agent=agent)) & self._universe  # type: ignore[attr-defined]
+        return frozenset(self.kb.match(description, agent=agent)) & self._universe
 
     def _static_filter(self, partition: Partition, things: int) -> int:
         result = things
@@ -391,7 +394,7 @@ class Matcher:
 
     def _description(self, partition: Partition) -> Description:
         types = partition.positive(TYPE)
-        attributes = {a: partition.value(a) for a in sorted(self._attributes) if partition.value(a)}
+        attributes = {a: v for a in sorted(self._attributes) if (v := partition.value(a))}
         relations = tuple(
             (r, v) for r in sorted(self._relations) for v in sorted(partition.positive(r))
         )
@@ -409,35 +412,82 @@ class Matcher:
             exclude_relations=exclude_relations,
         )
 
-    def match(self, partition: Partition, view: str = ROBOT_VIEW) -> frozenset[str]:
-        """The objects matching the partition in one view, by one `kb.match` of its whole
-        description (the identity rule and type exclusions applied on top)."""
+    def match(self, partition: Partition) -> frozenset[str]:
+        """The objects matching the partition in the robot's view, by one `kb.match` of its
+        whole description (the identity rule and the static filters applied on top)."""
         if partition.positive(OBJECT):
-            return self.candidates(partition, view)
+            return self.candidates(partition)
         description = self.description(partition)
-        full = self._view(view).full
+        full = self._view(ROBOT_VIEW).full
         found = full.get(description)
         if found is None:
-            found = self._query(description, None if view == ROBOT_VIEW else view)
+            self.queries += 1
+            found = frozenset(self.kb.match(description)) & self._universe
             if len(full) >= _FULL_CACHE:
                 full.clear()
             full[description] = found
-        atom = self._static_set
+        return self.objects(self._refined(partition, self._mask(found)))
+
+    def views(self, partition: Partition) -> Views:
+        """What the partition picks in the robot's view and in the user's *effective* view,
+        from one `kb.match_views` query of its whole description across the two graphs, which
+        says per object whether it matches in the robot's graph, in hers, or in both.
+
+        Her effective view: her own beliefs for the things she holds beliefs about; for the
+        others (an object she never perceived is not a divergence, spec/interfaces.md) the
+        robot's facts, since she would accept them. When the description gives a location,
+        an object she does not know is only a candidate if none she knows fits: "the book on
+        my bedside table" is the one she saw there, not one put there since that she has
+        never seen. Without a divergence her view is a subset of the robot's matches
+        (`his.summary` then uses the robot's). With the identity (``object=X``) both views
+        are X's: its location no longer matters.
+        """
+        if partition.positive(OBJECT):
+            robot = self.candidates(partition)
+            return Views(robot, robot, frozenset())
+        sides = self._sides(self.description(partition))
+        robot_mask = self._refined(partition, self._mask(
+            x for x, side in sides.items() if side != "agent"))
+        hers = self._refined(partition, self._mask(
+            x for x, side in sides.items() if side != "robot"))
+        hers_only = self._mask(x for x, side in sides.items() if side == "agent")
+        user = self._effective(partition, hers, robot_mask)
+        return Views(self.objects(robot_mask), self.objects(user), self.objects(user & hers_only))
+
+    def _sides(self, description: Description) -> Mapping[str, MatchSide]:
+        """`kb.match_views` in the robot's and the user's view, cached per state of both."""
+        robot, hers = self._view(ROBOT_VIEW), self._view(self.user)
+        key = None if robot.digest is None or hers.digest is None else (
+            robot.digest, description)
+        found = hers.sides.get(key) if key is not None else None
+        if found is None:
+            self.queries += 1
+            found = {
+                x: side for x, side in self.kb.match_views(description, self.user).items()
+                if x in self._universe
+            }
+            if key is not None:
+                if len(hers.sides) >= _FULL_CACHE:
+                    hers.sides.clear()
+                hers.sides[key] = found
+        return found
+
+    def _refined(self, partition: Partition, things: int) -> int:
+        """The constraints a `kb.Description` cannot carry, applied to its matches: excluded
+        types, further values of the type or of a non-functional attribute, excluded objects."""
+        result = things
         for value in partition.excluded(TYPE):
-            found = found - atom(TYPE, value)
+            result &= ~self._atom(TYPE, value, ROBOT_VIEW)
         for attribute in self._attributes:  # several positive values of a non-functional one
             for value in sorted(partition.positive(attribute))[1:]:
-                found = found & atom(attribute, value)
+                result &= self._atom(attribute, value, ROBOT_VIEW)
         for value in sorted(partition.positive(TYPE))[1:]:
-            found = found & atom(TYPE, value)
-        return found - partition.excluded(OBJECT)
-
-    def _static_set(self, slot: str, value: str) -> frozenset[str]:
-        return self.objects(self._atom(slot, value, ROBOT_VIEW))
+            result &= self._atom(TYPE, value, ROBOT_VIEW)
+        return result & ~self._mask(partition.excluded(OBJECT))
 
     def _effective(self, partition: Partition, hers: int, robot: int) -> int:
         """The user's effective view as a mask, from the partition's objects in her graph and
-        in the robot's (see `user_view`)."""
+        in the robot's (see `views`)."""
         if self._known_mask is None:
             self._known_mask = self._mask(self.known())
         known = self._known_mask
@@ -450,7 +500,7 @@ class Matcher:
         return mine | unknown
 
     def user_mask(self, partition: Partition) -> int:
-        """The objects the partition picks in the user's effective view (see `user_view`), as a
+        """The objects the partition picks in the user's effective view (see `views`), as a
         mask, by atom algebra."""
         node = self._nodes.get(partition)
         if node is None:
@@ -473,19 +523,3 @@ class Matcher:
             found = self._effective(partition, hers, robot)
         node[2] = found
         return found
-
-    def user_view(self, partition: Partition) -> frozenset[str]:
-        """What the partition picks in the user's *effective* view.
-
-        Her own beliefs for the things she holds beliefs about; for the others (an object she
-        never perceived is not a divergence, spec/interfaces.md) the robot's facts, since she
-        would accept them. When the description gives a location, an object she does not know
-        is only a candidate if none she knows fits: "the book on my bedside table" is the one
-        she saw there, not one put there since that she has never seen. Without a divergence
-        this is a subset of the robot's matches (`his.summary` then uses the robot's).
-        """
-        robot = self.match(partition)
-        if partition.positive(OBJECT):
-            return robot
-        hers = self.match(partition, self.user)
-        return self.objects(self._effective(partition, self._mask(hers), self._mask(robot)))

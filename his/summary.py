@@ -11,11 +11,12 @@ HIS policies do not act on the full belief (partitions are open-ended) but on a 
 - ``h_status``: the grounding of the top hypothesis (``none``, ``informed``, ``grounded``,
   ``requested``; his/history.py);
 - ``d_status`` (belief-aware only, else always ``none``): ``divergent`` when the top
-  partition picks, in the user's effective view (`his.matching.Matcher.user_view`), an object
+  partition picks, in the user's effective view (`his.matching.Matcher.views`), an object
   the robot's view does not (she means something that is not where she believes),
   ``consistent`` when it does not, ``none`` when neither view has a match. That the robot
   sees more objects fitting than she knows of is no divergence: she holds no belief about
-  them.
+  them. Both views come from one query across the robot's and her graph
+  (`kb.KnowledgeBase.match_views`), which says per object where it matches.
 
 Deviations from spec/dialogue.md:
 
@@ -46,7 +47,7 @@ import numpy as np
 from his.acts import ACT_TYPES, DialogueAct
 from his.belief import BeliefState
 from his.history import H_STATUS, History
-from his.matching import Matcher
+from his.matching import Matcher, Views
 from his.partitions import Partition
 from his.taskmodel import DESTINATION, OBJECT, TASK
 
@@ -204,6 +205,18 @@ def goals(
     return sorted(((p, b) for p, b in grouped.values()), key=lambda pb: (-pb[1], pb[0].key))
 
 
+def d_status_of(views: Views) -> str:
+    """The d-status of what the top partition picks: ``divergent`` when, in the user's
+    effective view, it picks an object only her graph matches (she means something that is
+    not where she believes), ``consistent`` when it picks something and nothing of hers
+    diverges, ``none`` when it picks nothing in either view."""
+    if views.hers_only:
+        return "divergent"
+    if views.robot or views.user:
+        return "consistent"
+    return "none"
+
+
 def summarise_belief(
     belief: BeliefState, matcher: Matcher, belief_aware: bool, turn: int
 ) -> tuple[SummaryState, BeliefAnalysis]:
@@ -212,20 +225,18 @@ def summarise_belief(
     top, b_top = ranking[0]
     second, b_second = ranking[1] if len(ranking) > 1 else (None, 0.0)
     user_act, history, _ = belief.best_hypothesis(top)
-    robot = matcher.match(top)
     user: frozenset[str] | None = None
     d_status = "none"
     divergent = None
-    candidates = robot
     if belief_aware:
-        user = matcher.user_view(top)
-        if user - robot:  # she means an object the robot does not see where she believes
-            d_status = "divergent"
-            candidates = user
-            if len(user) == 1:
-                divergent = next(iter(user))
-        elif robot or user:
-            d_status = "consistent"
+        views = matcher.views(top)
+        robot, user = views.robot, views.user
+        d_status = d_status_of(views)
+        candidates = user if d_status == "divergent" else robot
+        if d_status == "divergent" and len(user) == 1:
+            divergent = next(iter(user))
+    else:
+        robot = candidates = matcher.match(top)
     p_status = "none" if not candidates else "unique" if len(candidates) == 1 else "non-unique"
     h_status = history.status(top, OBJECT)
     state = SummaryState(

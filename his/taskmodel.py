@@ -30,6 +30,7 @@ from types import MappingProxyType
 from typing import Literal
 
 from his.errors import DialogueError
+from his.kb_protocol import LanguageKB
 from ontology.domain import Domain, Kind
 from ontology.vocabulary import BAHIS
 
@@ -109,11 +110,11 @@ class TaskModel:
         self.root_type = root_type
 
     @classmethod
-    def from_kb(cls, kb: object, domain: Domain) -> TaskModel:
+    def from_kb(cls, kb: LanguageKB, domain: Domain) -> TaskModel:
         """The task model of a domain, with the individuals the knowledge base holds.
 
         Args:
-            kb: a `kb.KnowledgeBase` (its individuals give the objects and landmarks).
+            kb: the knowledge base (its individuals give the objects and landmarks).
             domain: the `Domain` it was built from (classes, attributes, relations, tasks).
         """
         actions: dict[str, str] = {}
@@ -135,11 +136,11 @@ class TaskModel:
         movable_types = sorted(
             c.name for c in domain.classes_of(Kind.MOVABLE) if c.iri != BAHIS.MovableObject
         )
-        objects = sorted(kb.individuals(Kind.MOVABLE))  # type: ignore[attr-defined]
+        objects = sorted(kb.individuals(Kind.MOVABLE))
         places = set()
         for kind in (Kind.FURNITURE, Kind.SUPPORT, Kind.CONTAINER, Kind.ROOM):
-            places.update(kb.individuals(kind))  # type: ignore[attr-defined]
-        class_of = {n: kb.class_of(n) for n in sorted(places | set(objects))}  # type: ignore[attr-defined]
+            places.update(kb.individuals(kind))
+        class_of = {n: kb.class_of(n) for n in sorted(places | set(objects))}
 
         slots = [
             Slot(TASK, "task", tuple(sorted(actions))),

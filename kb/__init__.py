@@ -29,8 +29,8 @@ from kb.config import KBConfig
 from kb.divergence import Divergence
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.knowledge_base import KnowledgeBase
-from kb.matching import Description
-from kb.records import BeliefChange, BeliefRecord, Fact
+from kb.matching import Description, MatchSide
+from kb.records import BeliefChange, BeliefRecord, Fact, Revision
 from kb.stores import STORES
 
 __all__ = [
@@ -43,5 +43,7 @@ __all__ = [
     "KBConfig",
     "KnowledgeBase",
     "KnowledgeBaseError",
+    "MatchSide",
+    "Revision",
     "UnknownNameError",
 ]

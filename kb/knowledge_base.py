@@ -33,7 +33,14 @@ from kb.graphs import (
     record_seq,
     super_properties,
 )
-from kb.matching import Description, resolve_description
+from kb.matching import (
+    Description,
+    MatchSide,
+    match_query,
+    match_side,
+    resolve_description,
+    views_query,
+)
 from kb.names import HUMAN, ROBOT, Individual, Names, local_name
 from kb.provenance import how_name, last_record_query, record_quads, records_query
 from kb.queries import (
@@ -44,7 +51,7 @@ from kb.queries import (
     subject_facts,
     user_prefixes,
 )
-from kb.records import BeliefChange, BeliefRecord, Fact
+from kb.records import BeliefChange, BeliefRecord, Fact, Revision
 from kb.stores import Backend, ClosedBackend, Quad, Row, open_store
 from kb.updates import (
     DIGEST,
@@ -106,7 +113,8 @@ class KnowledgeBase:
         self._mirror = GraphMirror()
         self._subscribers: list[Callable[[BeliefChange], None]] = []
         self._seq = 0
-        self._match_cache: dict[tuple[Description, URIRef], str] = {}
+        self._declarations = 0
+        self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
@@ -296,6 +304,7 @@ class KnowledgeBase:
             self._backend.apply((), quads)
             before = self._names.get(entry.name)
             self._names.add(entry)
+            self._declarations += 1
             self._match_cache.clear()
             self._categories.clear()
             if before is not None and landmark_category(before.cls.kinds) != landmark_category(
@@ -320,6 +329,7 @@ class KnowledgeBase:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
             self._backend.apply((), quads)
             self._names.add(entry)
+            self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
 
@@ -592,6 +602,25 @@ class KnowledgeBase:
             rows = self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN]))
             return {self._names.name_of(s) for (s,) in rows}
 
+    def revision(self, agent: str | None = None) -> Revision:
+        """Where one agent's graph (None: the robot's) stands: how many writes changed it, and
+        a digest of its spatial facts and withdrawal markers (`kb.records.Revision`).
+
+        Read from the write-side mirror, no query: a reader that keeps what it derived from a
+        graph (the dialogue manager's matches) checks it before reading the graph again, and
+        finds what it derived from an earlier state with the same digest (a world reset).
+        """
+        with self._lock:
+            _, graph = self._view(agent)
+            return self._mirror.revision(graph)
+
+    @property
+    def declarations(self) -> int:
+        """How many declarations (`add_individual`, `add_human`, `add_robot`) the knowledge base
+        received since it was opened: what a reader read of the individuals still holds while
+        this count is the same."""
+        return self._declarations
+
     def divergences(self, agent: str | None = None, fresh: bool = False) -> list[Divergence]:
         """Where a human's (or every human's) beliefs differ from the robot's facts.
 
@@ -688,14 +717,48 @@ class KnowledgeBase:
         """
         with self._lock:
             _, graph = self._view(agent)
-            key = (description, graph)
-            query = self._match_cache.get(key)
-            if query is None:
-                query = resolve_description(description, graph, self._domain, self._names)
-                if len(self._match_cache) >= _MATCH_CACHE_SIZE:
-                    self._match_cache.clear()
-                self._match_cache[key] = query
-            return sorted(self._names.name_of(x) for (x,) in self._backend.select(query))
+            query = self._cached_query(description, graph, None)
+            return sorted(self._names.name_of(x) or "" for (x,) in self._backend.select(query))
+
+    def match_views(self, description: Description, agent: str) -> dict[str, MatchSide]:
+        """Where ``description`` matches in the robot's view and in ``agent``'s: each thing
+        that matches in either, sorted by name, with ``"robot"``, ``"agent"`` or ``"both"``.
+
+        One SPARQL query across the two graphs (`kb.matching.views_query`): the static part
+        once, each graph's relations as an EXISTS on the candidate. What she describes and the
+        robot does not see there is ``"agent"``: the dialogue manager's d-status is read off
+        these rows. The robot's side equals `match` in its view, the agent's `match` in hers.
+
+        Raises:
+            UnknownNameError: an unknown agent, class, attribute, value, relation or landmark.
+        """
+        with self._lock:
+            _, robot = self._view(None)
+            _, graph = self._view(agent)
+            query = self._cached_query(description, graph, robot)
+            rows = self._backend.select(query)
+            name_of = self._names.name_of
+            found = {name_of(x) or "": match_side(r, a) for x, r, a in rows}
+        return dict(sorted(found.items()))
+
+    def _cached_query(
+        self, description: Description, graph: URIRef, robot: URIRef | None
+    ) -> str:
+        """The matching query in ``graph`` (`match_query`), or in it and the robot's graph at
+        once (`views_query`), built once per description: resolving names costs more than
+        the query on Oxigraph."""
+        key = (description, graph, robot)
+        query = self._match_cache.get(key)
+        if query is None:
+            resolved = resolve_description(description, self._domain, self._names)
+            if robot is None:
+                query = match_query(resolved, graph)
+            else:
+                query = views_query(resolved, robot, graph)
+            if len(self._match_cache) >= _MATCH_CACHE_SIZE:
+                self._match_cache.clear()
+            self._match_cache[key] = query
+        return query
 
     def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
         """Why and when ``agent``'s beliefs (about ``subject``, or all) changed, oldest first."""

@@ -5,13 +5,18 @@ Matching runs in one agent's view: the type (subclasses included: the static gra
 materialised class closure, see `kb.graphs`) and the static attributes come from the static
 graph, which everyone shares; the relations to landmarks come from that agent's own graph, so
 "the book on the bedside table" can be BROWN_BOOK for Alice and RED_BOOK for the robot.
+
+`views_query` matches one description in the robot's view and in a human's at once, and says
+per thing where it matches (`MatchSide`): the dialogue manager's d-status, whether what she
+describes is what the robot sees (DESIGN.md), is one query across the two graphs.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Literal
 
 from rdflib import URIRef
 
@@ -97,6 +102,30 @@ class LandmarkConstraint:
     symmetric: bool = False
 
 
+@dataclass(frozen=True)
+class ResolvedDescription:
+    """A `Description` with every name resolved to a checked IRI (`resolve_description`).
+
+    Attributes:
+        types: one class IRI (the description's type), or several meaning "any of them".
+        attributes: ``(attribute, value)`` pairs the thing has (static graph).
+        relations: landmark constraints that hold in the view's graph.
+        exclude_attributes: ``(attribute, values)`` the thing has none of.
+        exclude_relations: landmark constraints that do not hold in the view's graph.
+    """
+
+    types: tuple[URIRef, ...]
+    attributes: tuple[tuple[URIRef, URIRef], ...] = ()
+    relations: tuple[LandmarkConstraint, ...] = ()
+    exclude_attributes: tuple[tuple[URIRef, tuple[URIRef, ...]], ...] = ()
+    exclude_relations: tuple[LandmarkConstraint, ...] = ()
+
+
+MatchSide = Literal["robot", "agent", "both"]
+"""Where a description matches (`views_query`): only in the robot's view, only in the
+agent's, or in both."""
+
+
 def _relation_pattern(graph: str, c: LandmarkConstraint, var: str) -> str:
     path = f"({iri(c.predicate)}|^{iri(c.predicate)})" if c.symmetric else iri(c.predicate)
     if not c.is_class:
@@ -106,47 +135,74 @@ def _relation_pattern(graph: str, c: LandmarkConstraint, var: str) -> str:
     )
 
 
-def match_query(
-    graph: URIRef,
-    types: Iterable[URIRef],
-    attributes: Iterable[tuple[URIRef, URIRef]] = (),
-    relations: Iterable[LandmarkConstraint] = (),
-    exclude_attributes: Iterable[tuple[URIRef, Iterable[URIRef]]] = (),
-    exclude_relations: Iterable[LandmarkConstraint] = (),
-) -> str:
-    """SELECT ?x of the things matching, in the view of the agent whose graph is ``graph``.
-
-    ``types``: one class IRI (the description's type), or several meaning "any of them".
-    """
-    g = iri(graph)
-    type_list = list(types)
-    if len(type_list) == 1:
-        static = [f"?x {TYPE} {iri(type_list[0])} ."]
+def _static_patterns(description: ResolvedDescription) -> list[str]:
+    """The part of a match that reads the static graph only: type, attributes, exclusions."""
+    if len(description.types) == 1:
+        static = [f"?x {TYPE} {iri(description.types[0])} ."]
     else:
-        static = [f"{values('k', type_list)} ?x {TYPE} ?k ."]
-    static += [f"?x {iri(a)} {iri(v)} ." for a, v in attributes]
+        static = [f"{values('k', description.types)} ?x {TYPE} ?k ."]
+    static += [f"?x {iri(a)} {iri(v)} ." for a, v in description.attributes]
     parts = [f"GRAPH {STATIC} {{ {' '.join(static)} }}"]
-    parts += [_relation_pattern(g, c, f"l{i}") for i, c in enumerate(relations)]
-    for i, (attribute, excluded) in enumerate(exclude_attributes):
+    for i, (attribute, excluded) in enumerate(description.exclude_attributes):
         parts.append(
             f"FILTER NOT EXISTS {{ {values(f'e{i}', excluded)} "
             f"GRAPH {STATIC} {{ ?x {iri(attribute)} ?e{i} }} }}"
         )
-    for i, c in enumerate(exclude_relations):
-        parts.append(f"FILTER NOT EXISTS {{ {_relation_pattern(g, c, f'm{i}')} }}")
+    return parts
+
+
+def _view_patterns(description: ResolvedDescription, graph: str, prefix: str) -> list[str]:
+    """The part of a match that reads one agent's graph: the relations to landmarks that must
+    and must not hold there (landmark variables prefixed, so two views do not share them)."""
+    parts = [
+        _relation_pattern(graph, c, f"{prefix}l{i}") for i, c in enumerate(description.relations)
+    ]
+    for i, c in enumerate(description.exclude_relations):
+        parts.append(f"FILTER NOT EXISTS {{ {_relation_pattern(graph, c, f'{prefix}m{i}')} }}")
+    return parts
+
+
+def match_query(description: ResolvedDescription, graph: URIRef) -> str:
+    """SELECT ?x of the things matching, in the view of the agent whose graph is ``graph``."""
+    parts = [*_static_patterns(description), *_view_patterns(description, iri(graph), "")]
     return f"SELECT DISTINCT ?x WHERE {{ {' '.join(parts)} }}"
 
 
-def resolve_description(
-    description: Description, graph: URIRef, domain: Domain, names: Names
-) -> str:
-    """The matching query of a description in the view whose graph is ``graph``.
+def views_query(description: ResolvedDescription, robot: URIRef, agent: URIRef) -> str:
+    """SELECT ?x ?robot ?agent: every thing matching in the robot's view or in the agent's,
+    with where it matches (two booleans), in one query over both graphs.
 
-    Every name is resolved first (class, attribute and value by name or word; landmark as a
-    known individual, else a class): an unknown one raises `UnknownNameError` with a
-    suggestion, and only checked IRIs reach the text.
+    The static part (type, attributes) is matched once; each view's relations are an EXISTS
+    on that candidate in its own graph, so a thing that matches in both is one row, and
+    "only in hers" is read off the row, not computed as the difference of two results.
     """
-    types = [domain.cls(description.type).iri] if description.type else THING_CLASSES
+    robot_side = " ".join(_view_patterns(description, iri(robot), "r"))
+    agent_side = " ".join(_view_patterns(description, iri(agent), "a"))
+    parts = [
+        *_static_patterns(description),
+        f"BIND(EXISTS {{ {robot_side} }} AS ?robot)",
+        f"BIND(EXISTS {{ {agent_side} }} AS ?agent)",
+        "FILTER(?robot || ?agent)",
+    ]
+    return f"SELECT DISTINCT ?x ?robot ?agent WHERE {{ {' '.join(parts)} }}"
+
+
+def match_side(robot: str | None, agent: str | None) -> MatchSide:
+    """The `MatchSide` of one row of `views_query` (its two booleans as the store writes them)."""
+    in_robot, in_agent = robot == "true", agent == "true"
+    if in_robot and in_agent:
+        return "both"
+    return "robot" if in_robot else "agent"
+
+
+def resolve_description(
+    description: Description, domain: Domain, names: Names
+) -> ResolvedDescription:
+    """The description with every name resolved (class, attribute and value by name or word;
+    landmark as a known individual, else a class): an unknown one raises `UnknownNameError`
+    with a suggestion, and only checked IRIs reach a query text.
+    """
+    types = (domain.cls(description.type).iri,) if description.type else THING_CLASSES
     attributes = []
     for key, value in description.attributes.items():
         attribute = domain.attribute(key)
@@ -154,14 +210,13 @@ def resolve_description(
     excluded = []
     for key, vals in description.exclude_attributes.items():
         attribute = domain.attribute(key)
-        excluded.append((attribute.iri, [attribute.value(v).iri for v in sorted(vals)]))
-    return match_query(
-        graph,
+        excluded.append((attribute.iri, tuple(attribute.value(v).iri for v in sorted(vals))))
+    return ResolvedDescription(
         types,
-        attributes,
-        [_landmark(r, lm, domain, names) for r, lm in description.relations],
-        excluded,
-        [_landmark(r, lm, domain, names) for r, lm in description.exclude_relations],
+        tuple(attributes),
+        tuple(_landmark(r, lm, domain, names) for r, lm in description.relations),
+        tuple(excluded),
+        tuple(_landmark(r, lm, domain, names) for r, lm in description.exclude_relations),
     )
 
 

@@ -10,6 +10,23 @@ How = Literal["perceived", "told", "injected", "withdrawn"]
 she saw that the thing is not where she believed (her belief became unknown)."""
 
 
+class Revision(NamedTuple):
+    """Where one agent's graph stands (`KnowledgeBase.revision`), for readers that keep what
+    they read from it.
+
+    Attributes:
+        digest: a hash (128 bits, hex) of the graph's compared facts: its spatial facts and
+            withdrawal markers. Equal digests mean equal such facts, whatever happened in
+            between (a world reset gives the digest back), so a reader may key what it
+            derived from them by the digest. Other facts (``sees``, ``reaches``) are not in it.
+        writes: how many writes changed the graph since the knowledge base was opened; equal
+            before and after a read means nothing was written meanwhile.
+    """
+
+    digest: str
+    writes: int
+
+
 class Fact(NamedTuple):
     """One dynamic fact ``(subject, relation, object)`` in local names.
 

@@ -32,6 +32,7 @@ from rdflib import URIRef
 
 from kb.errors import KnowledgeBaseError
 from kb.names import Names
+from kb.records import Revision
 from kb.stores import Quad
 from ontology.domain import Domain
 from ontology.vocabulary import BAHIS
@@ -166,11 +167,16 @@ class GraphMirror:
     """The mirror of the dynamic graphs (robot and humans): graph -> subject -> stored pairs.
 
     Not anyone's beliefs (those are the graphs themselves): the triples the store holds, kept
-    in Python so that a write is a diff.
+    in Python so that a write is a diff. It also keeps, per graph, the `Revision` readers use
+    to tell whether the graph changed since they read it: a count of the committed writes, and
+    a digest of the whole graph's compared facts, updated per changed subject from the
+    subject's own digest (`with_digest`), so neither costs a query nor grows with the graph.
     """
 
     def __init__(self) -> None:
         self._graphs: dict[URIRef, dict[URIRef, frozenset[Pair]]] = {}
+        self._digests: dict[URIRef, int] = {}
+        self._writes: dict[URIRef, int] = {}
 
     def pairs(self, graph: URIRef, subject: URIRef) -> frozenset[Pair]:
         """The stored pairs of a subject in a graph (empty when none)."""
@@ -184,6 +190,10 @@ class GraphMirror:
         """The graphs holding any subject."""
         return list(self._graphs)
 
+    def revision(self, graph: URIRef) -> Revision:
+        """The graph's revision: its writes so far and the digest of its compared facts."""
+        return Revision(f"{self._digests.get(graph, 0):032x}", self._writes.get(graph, 0))
+
     def load(self, rows: Iterable[tuple[str, str, str, str]]) -> None:
         """Rebuilds the mirror from ``(graph, subject, predicate, object)`` rows of the store."""
         graphs: dict[URIRef, dict[URIRef, set[Pair]]] = {}
@@ -195,6 +205,13 @@ class GraphMirror:
             g: {s: frozenset(pairs) for s, pairs in subjects.items()}
             for g, subjects in graphs.items()
         }
+        self._digests = {}
+        for graph, subjects in self._graphs.items():
+            digest = 0
+            for subject, pairs in subjects.items():
+                digest ^= _subject_term(subject, pairs)
+            self._digests[graph] = digest
+        self._writes = {}
 
     def diff(self, graph: URIRef, desired: Mapping[URIRef, frozenset[Pair]]) -> Diff:
         """The triples to remove and add so each listed subject has exactly ``desired`` pairs."""
@@ -210,9 +227,29 @@ class GraphMirror:
 
     def commit(self, diff: Diff) -> None:
         """Records a diff once the store has applied it."""
-        subjects = self._graphs.setdefault(diff.graph, {})
+        if not diff.new:
+            return
+        graph = diff.graph
+        subjects = self._graphs.setdefault(graph, {})
+        digest = self._digests.get(graph, 0)
         for subject, pairs in diff.new.items():
+            digest ^= _subject_term(subject, subjects.get(subject, frozenset()))
+            digest ^= _subject_term(subject, pairs)
             if pairs:
                 subjects[subject] = pairs
             else:
                 subjects.pop(subject, None)
+        self._digests[graph] = digest
+        self._writes[graph] = self._writes.get(graph, 0) + 1
+
+
+def _subject_term(subject: URIRef, pairs: frozenset[Pair]) -> int:
+    """A subject's share of its graph's digest: a 128-bit hash of the subject and its own
+    digest (0 without compared facts). The shares of a graph's subjects are XORed, so a
+    change of one subject updates the graph's digest in O(1); the subject is part of the
+    hash so that two subjects swapping their facts change it too."""
+    for predicate, digest in pairs:
+        if predicate == DIGEST:
+            text = f"{subject} {digest}".encode()
+            return int.from_bytes(hashlib.blake2b(text, digest_size=16).digest(), "big")
+    return 0

@@ -69,6 +69,28 @@ def test_an_object_she_never_saw_is_no_divergence() -> None:
     assert state.d_status == "consistent" and len(m.analysis.candidates) == 4
 
 
+def test_a_new_dialogue_reads_only_what_changed_in_the_knowledge_base() -> None:
+    kb = flat_world()
+    m = manager(kb, "ba-hdc")
+    m.start()
+    m.observe(FB_REQUEST)
+    read = m.matcher.queries
+    m.start()  # nothing changed: what was read still holds, no query at all
+    m.observe(FB_REQUEST)
+    assert m.matcher.queries == read
+    kb.update_robot({"BLUE_BALL": [("isOn", "BED"), ("isIn", "BEDROOM")]}, step=4, cause="moved")
+    m.start()  # the robot's graph changed: read again, and the new fact is seen
+    m.observe("bring me the ball on the bed")
+    assert m.matcher.queries > read
+    assert set(m.analysis.robot) == {"BLUE_BALL", "YELLOW_BALL"}
+    kb.update_robot({"BLUE_BALL": [("isOn", "SHELF"), ("isIn", "LIVING_ROOM")]}, step=5)
+    read = m.matcher.queries
+    m.start()  # back as it was (a world reset): what was read in that state is reused
+    m.observe(FB_REQUEST)
+    assert m.matcher.queries == read
+    assert m.state.d_status == "divergent" and m.analysis.divergent == "BROWN_BOOK"
+
+
 def test_hdc_offers_the_red_book_first_and_needs_more_turns() -> None:
     kb = flat_world()
     m = manager(kb, "hdc")

@@ -120,3 +120,42 @@ def test_unknown_view(world: KnowledgeBase) -> None:
         world.match(ON_BEDSIDE, agent="ALIC")
     with pytest.raises(UnknownNameError, match="unknown agent 'BROWN_BOOK'"):
         world.match(ON_BEDSIDE, agent="BROWN_BOOK")
+
+
+VIEW_DESCRIPTIONS = [
+    ON_BEDSIDE,
+    Description(type="Book"),
+    Description(type="Book", relations=(("isOn", "Table"),)),
+    Description(type="Book", exclude_relations=(("isOn", "BEDSIDE_TABLE"),)),
+    Description(
+        type="Book", relations=(("isIn", "Kitchen"),), exclude_attributes={"hasColor": {"red"}}
+    ),
+    Description(relations=(("isIn", "BEDROOM"),)),
+    Description(type="Mug", attributes={"hasColor": "blue"}, relations=(("isIn", "TOY_BOX"),)),
+    Description(type="Mug", relations=(("isNextTo", "RED_BOOK"),)),
+]
+
+
+@pytest.mark.parametrize("description", VIEW_DESCRIPTIONS)
+def test_match_views_says_per_thing_where_it_matches(
+    swapped: KnowledgeBase, description: Description
+) -> None:
+    swapped.perceive("ALICE", {"BLUE_MUG": [("isNextTo", "RED_BOOK")]}, step=3)
+    sides = swapped.match_views(description, "ALICE")
+    robot, hers = set(swapped.match(description)), set(swapped.match(description, "ALICE"))
+    assert list(sides) == sorted(robot | hers)
+    for thing, side in sides.items():
+        expected = "both" if thing in robot and thing in hers else (
+            "robot" if thing in robot else "agent")
+        assert side == expected, thing
+
+
+def test_match_views_tells_her_false_belief_from_the_robots_facts(swapped: KnowledgeBase) -> None:
+    # she believes the brown book is on the bedside table, the robot sees the red one there
+    assert swapped.match_views(ON_BEDSIDE, "ALICE") == {"BROWN_BOOK": "agent", "RED_BOOK": "robot"}
+    # BOB believes nothing: whatever fits there fits only in the robot's view
+    assert swapped.match_views(ON_BEDSIDE, "BOB") == {"RED_BOOK": "robot"}
+    books = Description(type="Book")  # no location: both views agree
+    assert swapped.match_views(books, "ALICE") == {"BROWN_BOOK": "both", "RED_BOOK": "both"}
+    with pytest.raises(UnknownNameError, match="did you mean ALICE"):
+        swapped.match_views(ON_BEDSIDE, "ALIC")

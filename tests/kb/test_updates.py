@@ -137,3 +137,46 @@ def test_malformed_updates_raise_one_line(world: KnowledgeBase, call, message: s
 def test_the_robot_is_not_a_human(world: KnowledgeBase) -> None:
     with pytest.raises(KeyError, match="unknown human 'ROBOT'"):
         world.perceive("ROBOT", {}, step=1)
+
+
+def test_a_revision_follows_the_spatial_facts_not_their_history(world: KnowledgeBase) -> None:
+    start = world.revision()
+    assert world.revision("ROBOT") == start
+    world.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
+    moved = world.revision()
+    assert moved.digest != start.digest and moved.writes == start.writes + 1
+    world.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=2)  # no change
+    assert world.revision() == moved
+    world.update_robot({"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]}, step=3)
+    back = world.revision()
+    assert back.digest == start.digest and back.writes == moved.writes + 1
+    world.update_robot({"ALICE": [("sees", "BROWN_BOOK")]}, step=4)  # not a spatial fact
+    assert world.revision().digest == start.digest
+    assert world.revision().writes == back.writes + 1
+
+
+def test_a_revision_is_per_graph_and_sees_withdrawals(world: KnowledgeBase) -> None:
+    alice, bob = world.revision("ALICE"), world.revision("BOB")
+    assert alice.digest == bob.digest  # neither believes anything yet
+    world.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=1)
+    believed = world.revision("ALICE")
+    assert believed.digest != alice.digest and world.revision("BOB") == bob
+    world.withdraw("ALICE", "BROWN_BOOK", step=2)
+    assert world.revision("ALICE").digest not in (alice.digest, believed.digest)
+
+
+def test_two_subjects_swapping_their_facts_change_the_digest(world: KnowledgeBase) -> None:
+    before = world.revision().digest
+    world.update_robot(
+        {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")],
+         "RED_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]},
+        step=1,
+    )
+    assert world.revision().digest != before
+
+
+def test_declarations_count_what_was_declared(world: KnowledgeBase) -> None:
+    before = world.declarations
+    world.add_individual("GREEN_MUG", "Mug", {"hasColor": "white"})
+    world.add_human("CAROL")
+    assert world.declarations == before + 2
