@@ -51,9 +51,10 @@ a policy could loop on a question the user cannot answer.
 from __future__ import annotations
 
 import functools
+import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import Concatenate, ParamSpec, TypeVar
 
 from his.acts import DialogueAct, Item
 from his.history import GROUNDED
@@ -64,6 +65,7 @@ from his.taskmodel import DESTINATION, OBJECT, TASK, TYPE, TaskModel
 from ontology.domain import Kind
 
 T = TypeVar("T")
+P = ParamSpec("P")
 
 _MAY_REPEAT = frozenset({"greet", "execute", "repeat", "bye"})
 
@@ -105,21 +107,29 @@ class Mapped:
     tell: tuple[str, tuple[tuple[str, str], ...]] | None = None
 
 
-def _per_analysis(method: Callable[..., T]) -> Callable[..., T]:
+def _per_analysis(
+    method: Callable[Concatenate[Mapper, BeliefAnalysis, P], T],
+) -> Callable[Concatenate[Mapper, BeliefAnalysis, P], T]:
     """Memoises a `Mapper` method for the current analysis: the compatibility test maps
-    several actions per turn, and each needs the same analysis of the top partition."""
-    name = method.__name__
+    several actions per turn, and each needs the same analysis of the top partition. Each
+    mapper keeps the results of its latest analysis (held weakly: a dead manager frees it)."""
+    memos: weakref.WeakKeyDictionary[Mapper, tuple[BeliefAnalysis, dict[object, T]]] = (
+        weakref.WeakKeyDictionary()
+    )
 
-    @functools.wraps(method)
-    def wrapper(self: Mapper, analysis: BeliefAnalysis, *args: object) -> T:
-        if self._memo_for is not analysis:
-            self._memo_for = analysis
-            self._memo = {}
-        key = (name, args)
-        if key not in self._memo:
-            self._memo[key] = method(self, analysis, *args)
-        return self._memo[key]  # type: ignore[return-value]
+    def wrapper(
+        self: Mapper, analysis: BeliefAnalysis, /, *args: P.args, **kwargs: P.kwargs
+    ) -> T:
+        memo = memos.get(self)
+        if memo is None or memo[0] is not analysis:
+            memo = memos[self] = (analysis, {})
+        key = (args, tuple(kwargs.items()))
+        results = memo[1]
+        if key not in results:
+            results[key] = method(self, analysis, *args, **kwargs)
+        return results[key]
 
+    functools.update_wrapper(wrapper, method)
     return wrapper
 
 
@@ -133,8 +143,6 @@ class Mapper:
         self._attributes = tuple(s.name for s in model.of_kind("attribute"))
         self._relations = tuple(s.name for s in model.of_kind("relation"))
         self._rooms = frozenset(matcher.kb.individuals(Kind.ROOM))
-        self._memo_for: BeliefAnalysis | None = None
-        self._memo: dict[tuple[str, tuple[object, ...]], object] = {}
 
     # ------------------------------------------------------------------ shared analysis
     def _command(self, top: Partition) -> tuple[str | None, str | None, bool]:
@@ -398,9 +406,9 @@ class Mapper:
                 thing = next(iter(relaxed))
         if thing is None:
             items = [Item(OBJECT, NONE)]
-            for slot in self.model.description_slots:
-                for value in sorted(top.positive(slot.name)):
-                    items.append(Item(slot.name, value))
+            for described in self.model.description_slots:
+                for value in sorted(top.positive(described.name)):
+                    items.append(Item(described.name, value))
             return Mapped(DialogueAct("inform", tuple(items)))
         asked = analysis.history.requested
         facts = self._located(thing)

@@ -219,7 +219,7 @@ class Hypothesis:
         return f"{self.act} {self.confidence:.3f}"
 
 
-class NBest(tuple):
+class NBest(tuple[Hypothesis, ...]):
     """Alternative readings of one user turn, best first, confidences normalised to sum 1.
 
     Equal acts are merged (confidences added); readings with zero confidence are dropped; an

@@ -47,6 +47,7 @@ Deviations from spec/dialogue.md, and why:
 
 from __future__ import annotations
 
+import enum
 import heapq
 import itertools
 from collections import defaultdict
@@ -60,7 +61,14 @@ from his.matching import Matcher
 from his.partitions import Partition, SortKey, Split, root
 from his.taskmodel import DESTINATION, OBJECT, TASK, TaskModel
 
-_UNSEEN = object()
+
+class _Unseen(enum.Enum):
+    """The sentinel of a look-up that found nothing yet (None is a cached answer)."""
+
+    UNSEEN = enum.auto()
+
+
+_UNSEEN = _Unseen.UNSEEN
 
 Key = tuple[int, int, int]
 """A hypothesis: its partition, its last user act, its history, each as an index into the
@@ -594,7 +602,7 @@ class BeliefState:
             if entry is None:
                 hyps[key] = get(key, 0.0) + b
                 continue
-            yes, no, r, not_r = entry  # type: ignore[misc]
+            yes, no, r, not_r = entry
             _, u, d = key
             k = (yes, u, d)
             hyps[k] = get(k, 0.0) + b * r
@@ -685,7 +693,7 @@ class BeliefState:
                 q = final(p)
                 target = finals[p] = None if q == p else (q, frozenset(parts[q].constrained()))
             if target is not None:  # merged: its history forgets the slots it no longer has
-                q, kept = target  # type: ignore[misc]
+                q, kept = target
                 d2 = trimmed.get((d, q))
                 if d2 is None:
                     d2 = trimmed[(d, q)] = history_id(histories[d].keeping(kept))

@@ -10,18 +10,29 @@ that produced b(top).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING, TypeVar
 
 from his.errors import DialogueError
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
-def strict_from_dict(cls: type, data: dict[str, object], error: type[Exception]):
+Config = TypeVar("Config", bound="DataclassInstance")
+
+
+def strict_from_dict(
+    cls: type[Config], data: Mapping[str, object], error: type[Exception]
+) -> Config:
     """Rebuild a config dataclass from `asdict` output, refusing unknown keys with ``error``
-    (a saved file written by another version must not be half-read silently)."""
+    (a saved file written by another version must not be half-read silently); the values are
+    checked by the dataclass's own validation."""
     unknown = sorted(set(data) - {f.name for f in fields(cls)})
     if unknown:
         raise error(f"{cls.__name__}: unknown field(s) {', '.join(unknown)}")
-    return cls(**data)
+    build: Callable[..., Config] = cls
+    return build(**data)
 
 
 @dataclass(frozen=True)
@@ -105,19 +116,20 @@ class DialogueConfig:
 
     @classmethod
     def for_policy(cls, policy: str, **overrides: object) -> DialogueConfig:
-        """The config a named policy runs with: belief-aware for the ``ba-`` policies.
+        """The config a named policy runs with: belief-aware for the ``ba-`` policies, with
+        other fields as given (an unknown field is a `DialogueError`).
 
         >>> DialogueConfig.for_policy("ba-hdc").belief_aware
         True
         """
-        overrides.setdefault("belief_aware", policy.strip().lower().startswith("ba-"))
-        return cls(**overrides)  # type: ignore[arg-type]
+        aware = policy.strip().lower().startswith("ba-")
+        return strict_from_dict(cls, {"belief_aware": aware, **overrides}, DialogueError)
 
     def as_dict(self) -> dict[str, object]:
         """The fields as plain values (for saved policies and experiment reports)."""
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, object]) -> DialogueConfig:
+    def from_dict(cls, data: Mapping[str, object]) -> DialogueConfig:
         """The inverse of `as_dict`; unknown keys are an error, not silently ignored."""
         return strict_from_dict(cls, data, DialogueError)

@@ -87,11 +87,15 @@ class FeatureMap:
         actions = signature.get("actions")
         if not isinstance(actions, Sequence) or isinstance(actions, str):
             raise PolicyError(f"FeatureMap: the summary signature lists no actions: {actions!r}")
-        sizes = [
-            len(values)  # type: ignore[arg-type]
-            for key, values in signature.items()
-            if key not in _NOT_DISCRETE
-        ]
+        sizes = []
+        for key, values in signature.items():
+            if key in _NOT_DISCRETE:
+                continue
+            if not isinstance(values, Sequence) or isinstance(values, str):
+                raise PolicyError(
+                    f"FeatureMap: summary field {key!r} must list its values, got {values!r}"
+                )
+            sizes.append(len(values))
         return cls(tuple(actions), sizes, config)
 
     # -- state features ---------------------------------------------------------------------
@@ -100,7 +104,8 @@ class FeatureMap:
         """The RBF activations of one or many (b_top, b_second) points, shape (..., g²)."""
         points = np.stack([np.asarray(b_top, float), np.asarray(b_second, float)], axis=-1)
         squared = ((points[..., None, :] - self._centres) ** 2).sum(axis=-1)
-        return np.exp(-squared * self._inv_two_sigma2)
+        activations: np.ndarray = np.exp(-squared * self._inv_two_sigma2)
+        return activations
 
     def encode_vectors(self, vectors: np.ndarray) -> np.ndarray:
         """ψ of many summary vectors at once: (m, vector_size) → (m, block_size)."""
@@ -119,7 +124,8 @@ class FeatureMap:
 
     def state_features(self, state: SummaryVector) -> np.ndarray:
         """ψ(s), the block every action shares."""
-        return self.encode_vectors(state.vector())[0]
+        psi: np.ndarray = self.encode_vectors(state.vector())[0]
+        return psi
 
     # -- state-action features --------------------------------------------------------------
 

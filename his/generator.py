@@ -33,9 +33,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from his.acts import DialogueAct, Item
+from his.kb_protocol import LanguageKB
 from his.lexicon import EnglishWords, Lexicon, Thing, agent_facts, robot_facts
 from ontology.domain import Domain
 from ontology.vocabulary import ORO
@@ -79,7 +79,7 @@ class Generator:
     def __init__(
         self,
         domain: Domain,
-        kb: Any,
+        kb: LanguageKB | None,
         lexicon: Lexicon | None = None,
         english: EnglishWords | None = None,
     ) -> None:
@@ -185,15 +185,18 @@ class Generator:
         if name == NONE or (name is None and not rest):
             return self._say("inform_none", object=self._np(rest, ctx) if rest else
                              self._say("something"))
-        relations = [i for i in rest if i.slot in self.domain.relations and i.value]
+        relations = [
+            (i.slot, i.value, i.negated)
+            for i in rest if i.slot in self.domain.relations and i.value
+        ]
         if name is None:
             return self._say("inform", object=self._np(rest, ctx))
         subject = self._describe(name, ctx, _STATIC)  # the location follows anyway
-        positive = [(i.slot, i.value) for i in relations if not i.negated]
+        positive = [(slot, value) for slot, value, negated in relations if not negated]
         if positive:  # "on the kitchen table" says more than "in the kitchen"
             location = self._location_phrase(self._most_specific(positive), ctx)
         elif relations:
-            location = self._location_phrase([(i.slot, i.value) for i in relations], ctx,
+            location = self._location_phrase([(slot, value) for slot, value, _ in relations], ctx,
                                               negated=[True] * len(relations))
         else:
             location = self._where(name, ctx)
@@ -273,7 +276,9 @@ class Generator:
         for item in items:
             if item.slot == TYPE and item.value and not item.negated:
                 noun = self._class_word(item.value)
-        adjectives, negated, relations = [], [], []
+        adjectives: list[str] = []
+        negated: list[str] = []
+        relations: list[tuple[str, str, bool]] = []
         for slot in self._attribute_order:
             for item in items:
                 if item.slot == slot and item.value:
@@ -400,7 +405,8 @@ class Generator:
         for item in items:
             if item.slot == TYPE and item.value and not item.negated:
                 return self._class_word(item.value)
-        classes = {self.lexicon.things[o].cls for o in objects if o in self.lexicon.things}
+        things = self.lexicon.things
+        classes = {things[o].cls for o in objects if o is not None and o in things}
         if len(classes) == 1:
             return self._class_word(classes.pop())
         return self._say("one")
@@ -436,8 +442,8 @@ class Generator:
         return value.replace("_", " ")
 
     def _task_word(self, task: str | None) -> str:
-        tasks = getattr(self.domain, "tasks", {})
-        if task in tasks:
+        tasks = self.domain.tasks
+        if task is not None and task in tasks:
             return tasks[task].words.label
         return self._say("do")
 
@@ -448,8 +454,7 @@ class Generator:
     def _is_agent(self, name: str) -> bool:
         if self.kb is None:
             return False
-        humans = getattr(self.kb, "humans", ())
-        return name in humans
+        return name in self.kb.humans
 
     def _or(self, phrases: Sequence[str]) -> str:
         if len(phrases) <= 1:

@@ -27,12 +27,12 @@ fills a waiting phrase only if it was made after the phrase's first word, so in
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 
 from his.acts import Item
 from his.frames import Location, Phrase, Reading
+from his.kb_protocol import LanguageKB
 from his.lexicon import Lexicon, Thing, normalise, robot_facts
 from ontology.errors import BahisError
 
@@ -100,9 +100,9 @@ class GestureFusion:
     def __init__(
         self,
         lexicon: Lexicon,
-        kb: Any = None,
+        kb: LanguageKB | None = None,
         config: GestureConfig | None = None,
-        destination_tasks: Sequence[str] = ("MoveTask",),
+        destination_tasks: Iterable[str] = ("MoveTask",),
     ) -> None:
         self.lexicon = lexicon
         self.kb = kb

@@ -55,7 +55,8 @@ class History:
     # computed once. It is kept out of pickles, since string hashes differ between processes.
     def __hash__(self) -> int:
         try:
-            return self.__dict__["_hash"]
+            found: int = self.__dict__["_hash"]
+            return found
         except KeyError:
             h = hash((self.states, self.requested))
             object.__setattr__(self, "_hash", h)
@@ -119,9 +120,11 @@ def proposed_items(act: DialogueAct | None, object_slot: str) -> tuple[tuple[str
     return ()
 
 
-def alternatives(act: DialogueAct) -> tuple[tuple[str, str], ...]:
+def alternatives(act: DialogueAct | None) -> tuple[tuple[str, str], ...]:
     """The alternatives of a ``select``: the items whose slot repeats (the others, such as
-    the type in "which book: the red or the brown one?", are context)."""
+    the type in "which book: the red or the brown one?", are context); none without an act."""
+    if act is None:
+        return ()
     slots = [i.slot for i in act.items if i.value is not None]
     return tuple(
         (i.slot, i.value) for i in act.items

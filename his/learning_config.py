@@ -32,6 +32,7 @@ The defaults are those of the literature where it gives one (spec/dialogue.md):
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 from his.config import strict_from_dict
@@ -104,7 +105,7 @@ class KTDConfig:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, object]) -> KTDConfig:
+    def from_dict(cls, data: Mapping[str, object]) -> KTDConfig:
         """The inverse of `as_dict`; unknown keys are an error, not silently ignored."""
         return strict_from_dict(cls, data, PolicyError)
 

@@ -186,7 +186,7 @@ class LearntPolicy(Policy):
                 config=self.config,
                 mean=np.array(self.ktd.mean),
                 covariance=np.array(self.ktd.covariance),
-                stats=self.stats,
+                stats=dict(self.stats),
             ),
         )
 
@@ -247,28 +247,51 @@ def _count(stats: Mapping[str, object], key: str) -> int:
 
 
 def build_learnt_policy(
-    belief_aware: bool = False, path: Path | str | None = None, **kwargs: object
+    belief_aware: bool = False,
+    path: Path | str | None = None,
+    *,
+    config: KTDConfig | None = None,
+    rng: np.random.Generator | None = None,
+    training: bool | None = None,
+    signature: Mapping[str, object] = SUMMARY_SIGNATURE,
 ) -> LearntPolicy:
     """The registry's factory: a fresh learnt policy, or a saved one when ``path`` is given.
 
-    ``make_policy("ba-learnt", rng=rng)`` starts from scratch (training);
-    ``make_policy("ba-learnt", path="policy.npz")`` loads one (greedy unless
-    ``training=True``) and refuses a LEARNT file.
+    ``make_policy("ba-learnt", rng=rng)`` starts from scratch (training unless
+    ``training=False``); ``make_policy("ba-learnt", path="policy.npz")`` loads one (greedy
+    unless ``training=True``) and refuses a LEARNT file. The other arguments are
+    `LearntPolicy`'s.
     """
     if path is not None:
-        if "config" in kwargs:
+        if config is not None:
             raise PolicyError(f"{path}: a saved policy brings its own config; do not pass one")
-        return LearntPolicy.load(path, belief_aware=belief_aware, **kwargs)  # type: ignore[arg-type]
-    return LearntPolicy(belief_aware=belief_aware, **kwargs)  # type: ignore[arg-type]
+        return LearntPolicy.load(
+            path, rng, training=bool(training), signature=signature, belief_aware=belief_aware
+        )
+    return LearntPolicy(
+        belief_aware, config, rng, training=True if training is None else training,
+        signature=signature,
+    )
 
 
-def make_learnt_policy(name: str, **kwargs: object) -> LearntPolicy:
-    """``"learnt"``/``"ba-learnt"`` by name, until the lead adds them to `his.policy.POLICIES`."""
+def make_learnt_policy(
+    name: str,
+    path: Path | str | None = None,
+    *,
+    config: KTDConfig | None = None,
+    rng: np.random.Generator | None = None,
+    training: bool | None = None,
+    signature: Mapping[str, object] = SUMMARY_SIGNATURE,
+) -> LearntPolicy:
+    """``"learnt"``/``"ba-learnt"`` by name (`build_learnt_policy` with its registry entry)."""
     key = name.strip().lower()
     if key not in LEARNT_POLICIES:
         raise UnknownNameError("learnt policy", name, LEARNT_POLICIES)
     _, _, defaults = LEARNT_POLICIES[key]
-    return build_learnt_policy(**{**defaults, **kwargs})  # type: ignore[arg-type]
+    return build_learnt_policy(
+        defaults["belief_aware"] is True, path, config=config, rng=rng, training=training,
+        signature=signature,
+    )
 
 
 __all__ = ["LEARNT_POLICIES", "LearntPolicy", "build_learnt_policy", "make_learnt_policy"]

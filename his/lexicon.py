@@ -20,10 +20,10 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from types import MappingProxyType
-from typing import Any
 
 import yaml
 
+from his.kb_protocol import LanguageKB
 from ontology.domain import Domain, Kind, Words
 from ontology.errors import BahisError
 from ontology.vocabulary import BAHIS, ORO
@@ -121,7 +121,7 @@ class EnglishWords:
     templates: Mapping[str, str]
 
     @classmethod
-    def load(cls, data: Mapping[str, Any] | None = None) -> EnglishWords:
+    def load(cls, data: Mapping[str, object] | None = None) -> EnglishWords:
         """The bundled English file, or an equivalent mapping (another language, a test)."""
         if data is None:
             return _bundled_english()
@@ -139,13 +139,21 @@ class EnglishWords:
                 )
             return words
 
+        def section(name: str) -> Mapping[object, object]:
+            found = data.get(name)
+            if found is None:
+                return {}
+            if not isinstance(found, Mapping):
+                raise LexiconError(f"english.yaml: {name}: expected a mapping, got {found!r:.80}")
+            return found
+
         def add(words: Iterable[str], entry: Entry) -> None:
             for word in words:
                 key = tuple(normalise(word))
                 if key and entry not in phrases.setdefault(key, []):
                     phrases[key].append(entry)
 
-        for act_type, words in (data.get("acts") or {}).items():
+        for act_type, words in section("acts").items():
             add(strings(f"acts.{act_type}", words), Entry(Sense.CUE, str(act_type)))
         simple = {
             "negation": Sense.NEGATION,
@@ -160,11 +168,11 @@ class EnglishWords:
         for key, sense in simple.items():
             add(strings(key, data.get(key)), Entry(sense))
         for word in strings("separators", data.get("separators")):
-            key = tuple(normalise(word)) or (word,)
-            phrases.setdefault(key, []).append(Entry(Sense.SEPARATOR))
+            phrase = tuple(normalise(word)) or (word,)
+            phrases.setdefault(phrase, []).append(Entry(Sense.SEPARATOR))
         known_words = strings("known", data.get("known"))
         known = frozenset(w for word in known_words for w in normalise(word))
-        templates = {str(k): str(v) for k, v in (data.get("templates") or {}).items()}
+        templates = {str(k): str(v) for k, v in section("templates").items()}
         return cls(
             MappingProxyType({k: tuple(v) for k, v in phrases.items()}),
             known,
@@ -203,18 +211,20 @@ class Lexicon:
     closures: Mapping[str, frozenset[str]]
     _deletions: Mapping[str, tuple[str, ...]] = field(repr=False)
     _by_upper: Mapping[str, str] = field(repr=False)
-    kb: Any = field(default=None, repr=False)
+    kb: LanguageKB | None = field(default=None, repr=False)
     """The knowledge base the individuals came from (None for `from_domain`); the parser and
     the generator read the robot's facts from it."""
 
     # construction ---------------------------------------------------------------------------
     @classmethod
-    def from_kb(cls, kb: Any, domain: Domain, english: EnglishWords | None = None) -> Lexicon:
+    def from_kb(
+        cls, kb: LanguageKB, domain: Domain, english: EnglishWords | None = None
+    ) -> Lexicon:
         """The lexicon of a knowledge base's individuals (the scenario's and the ontology's).
 
         Args:
-            kb: a `kb.KnowledgeBase` (only ``individuals``, ``class_of``, ``attributes_of`` and
-                ``words_of`` are read).
+            kb: the knowledge base (its ``individuals``, ``class_of``, ``attributes_of`` and
+                ``words_of``; the parser and the generator read the robot's facts from it).
             domain: the domain the knowledge base was built from.
             english: the function words and templates; the bundled English by default.
         """
@@ -237,9 +247,9 @@ class Lexicon:
     def _build(
         cls,
         domain: Domain,
-        raw_things: Mapping[str, tuple[str, Mapping[str, Any], Words | None]],
+        raw_things: Mapping[str, tuple[str, Mapping[str, str | Iterable[str]], Words | None]],
         english: EnglishWords | None,
-        kb: Any = None,
+        kb: LanguageKB | None = None,
     ) -> Lexicon:
         english = english or EnglishWords.load()
         iri_name = {str(c.iri): c.name for c in domain.classes.values()}
@@ -285,7 +295,7 @@ class Lexicon:
                        for e in bucket):
                     bucket.append(weighted)
 
-        for task in getattr(domain, "tasks", {}).values():
+        for task in domain.tasks.values():
             add(task.words, Entry(Sense.TASK, task.name))
         for c in domain.classes.values():
             if c.kinds & _AGENT_KINDS or not c.kinds & (_LANDMARK_KINDS | {Kind.MOVABLE}):
@@ -301,8 +311,10 @@ class Lexicon:
                 key = tuple(normalise(word))
                 if key and relation.name not in relation_words.setdefault(key, []):
                     relation_words[key].append(relation.name)
-        for key, names in relation_words.items():
-            domain_phrases.setdefault(key, []).append(Entry(Sense.RELATION, relations=tuple(names)))
+        for key, relation_names in relation_words.items():
+            domain_phrases.setdefault(key, []).append(
+                Entry(Sense.RELATION, relations=tuple(relation_names))
+            )
         for thing in things.values():
             if not thing.agent:
                 add(thing.words, Entry(Sense.INDIVIDUAL, thing.name))
@@ -335,7 +347,7 @@ class Lexicon:
 
         relation_landmarks = {}
         for relation in domain.spatial_relations:
-            landmarks = getattr(relation, "landmarks", ())
+            landmarks = relation.landmarks
             names = {iri_name[str(i)] for i in landmarks if str(i) in iri_name}
             relation_landmarks[relation.name] = frozenset(names)
         location = tuple(r for r, lm in relation_landmarks.items() if lm)
@@ -353,7 +365,7 @@ class Lexicon:
             proximity_relations=proximity,
             generic_classes=generic,
             destination_tasks=frozenset(
-                t.name for t in getattr(domain, "tasks", {}).values()
+                t.name for t in domain.tasks.values()
                 if t.iri == _MOVE_TASK or _MOVE_TASK in t.ancestors
             ),
             closures=MappingProxyType(closure),
@@ -433,7 +445,7 @@ def _within_one_edit(a: str, b: str) -> bool:
     return short[i:] == long_[i + 1:]
 
 
-def robot_facts(kb: Any, subject: str) -> list[tuple[str, str]]:
+def robot_facts(kb: LanguageKB | None, subject: str) -> list[tuple[str, str]]:
     """The robot's dynamic facts ``(relation, object)`` about a subject; empty without a
     knowledge base, a robot or facts (language degrades to the static description)."""
     if kb is None:
@@ -445,7 +457,7 @@ def robot_facts(kb: Any, subject: str) -> list[tuple[str, str]]:
     return agent_facts(kb, robot, subject) if robot else []
 
 
-def agent_facts(kb: Any, agent: str, subject: str) -> list[tuple[str, str]]:
+def agent_facts(kb: LanguageKB | None, agent: str, subject: str) -> list[tuple[str, str]]:
     """What one agent's graph holds about a subject, ``[(relation, object)]``; empty when the
     knowledge base has no such agent or subject."""
     if kb is None:

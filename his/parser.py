@@ -28,13 +28,14 @@ value (``isOn=Table``: `kb.Description` accepts a class as landmark), or with
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from his.acts import DialogueAct, DialogueActError, Item, NBest
 from his.frames import Location, Phrase, Reading
 from his.gesture import GestureConfig, GestureFusion, locate_pointing
-from his.lexicon import Entry, Lexicon, Sense, normalise, robot_facts
+from his.kb_protocol import LanguageKB
+from his.lexicon import Entry, Lexicon, Sense, Thing, normalise, robot_facts
 from ontology.errors import BahisError
 
 _OBJECT, _LANDMARK, _DESTINATION = range(3)
@@ -121,7 +122,9 @@ class Parser:
     inform(task=MoveTask,type=Mug,hasColor=blue,isIn=KITCHEN_CUPBOARD) 0.400
     """
 
-    def __init__(self, lexicon: Lexicon, config: ParserConfig | None = None, kb: object = None):
+    def __init__(
+        self, lexicon: Lexicon, config: ParserConfig | None = None, kb: LanguageKB | None = None
+    ) -> None:
         self.lexicon = lexicon
         self.config = config or ParserConfig()
         self.kb = kb if kb is not None else lexicon.kb
@@ -148,7 +151,8 @@ class Parser:
         cfg = self.config
         if len(text) > cfg.max_chars:
             text = _truncate(text, cfg.max_chars)
-        text, gestures = locate_pointing(text)
+        text, located = locate_pointing(text)
+        gestures: tuple[tuple[str, int | None], ...] = located
         if pointing is not None:
             gestures = ((pointing, None),) if isinstance(pointing, str) else ()
         gestures = tuple(g for g in gestures if self.lexicon.individual(g[0]) is not None)
@@ -406,7 +410,7 @@ class Parser:
         )
         for loc in locations[:-1] if split else locations:
             options = _product(options, self._location(loc))
-        if split:
+        if split and last is not None:
             as_destination = self._destination(last.landmark)
             as_location = self._location(last)
             # a pointed or named object needs no location: the place is where it goes
@@ -542,7 +546,7 @@ class Parser:
         return False
 
     @staticmethod
-    def _with_values(things: dict, values: list[tuple[str, str]]) -> list[str]:
+    def _with_values(things: Mapping[str, Thing], values: list[tuple[str, str]]) -> list[str]:
         if not values:
             return []
         return sorted(

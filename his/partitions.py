@@ -255,8 +255,6 @@ class SortKey:
     def __lt__(self, other: SortKey) -> bool:
         return self.partition.key < other.partition.key
 
-    __hash__ = None  # type: ignore[assignment]
-
 
 def root(functional: frozenset[str]) -> Partition:
     """The partition of every goal."""

@@ -34,6 +34,7 @@ import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
@@ -46,6 +47,8 @@ FORMAT_VERSION = 1
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _MEMBERS = ("header", "mean", "covariance")
+
+Field = TypeVar("Field")
 
 
 class PolicyFileError(PolicyError):
@@ -79,7 +82,8 @@ class PolicyRecord:
 
 def plain_signature(signature: Mapping[str, object]) -> dict[str, object]:
     """A signature as plain JSON values (tuples become lists), for storing and comparing."""
-    return json.loads(json.dumps(dict(signature)))
+    plain: dict[str, object] = json.loads(json.dumps(dict(signature)))
+    return plain
 
 
 def describe_signature(signature: Mapping[str, object]) -> str:
@@ -93,10 +97,10 @@ def describe_signature(signature: Mapping[str, object]) -> str:
     for key, value in plain.items():
         if key == "version":
             continue
-        if key == "continuous":
-            parts.append("/".join(map(str, value)))  # type: ignore[arg-type]
-        elif key == "actions":
-            parts.append(f"{len(value)} actions")  # type: ignore[arg-type]
+        if key == "continuous" and isinstance(value, list):
+            parts.append("/".join(map(str, value)))
+        elif key == "actions" and isinstance(value, list):
+            parts.append(f"{len(value)} actions")
         elif isinstance(value, list):
             parts.append(f"{key}x{len(value)}")
         else:
@@ -194,9 +198,11 @@ def save_policy(path: Path | str, record: PolicyRecord) -> Path:
     return path
 
 
-def _write_archive(handle: io.BufferedIOBase, **arrays: np.ndarray) -> None:
+def _write_archive(
+    handle: io.BufferedIOBase, *, header: np.ndarray, mean: np.ndarray, covariance: np.ndarray
+) -> None:
     """The archive itself (a seam the tests use to simulate a crash mid-write)."""
-    np.savez(handle, **arrays)
+    np.savez(handle, header=header, mean=mean, covariance=covariance)
 
 
 def _remove(temporary: str) -> None:
@@ -294,14 +300,12 @@ def _parse_header(path: Path, header_bytes: np.ndarray) -> dict[str, object]:
 def _record_from(
     path: Path, header: dict[str, object], mean: np.ndarray, covariance: np.ndarray
 ) -> PolicyRecord:
-    for key, kind in (("policy", str), ("summary_signature", dict), ("config", dict),
-                      ("stats", dict), ("dimension", int), ("sha256", str)):
-        if not isinstance(header.get(key), kind):
-            raise PolicyFileError(
-                f"{path}: corrupt policy file (header field {key!r} missing or not a "
-                f"{kind.__name__})"
-            )
-    dimension = header["dimension"]
+    policy = _field(path, header, "policy", str)
+    signature = _field(path, header, "summary_signature", dict)
+    config_data = _field(path, header, "config", dict)
+    stats = _field(path, header, "stats", dict)
+    dimension = _field(path, header, "dimension", int)
+    checksum = _field(path, header, "sha256", str)
     if mean.shape != (dimension,) or covariance.shape != (dimension, dimension):
         raise PolicyFileError(
             f"{path}: corrupt policy file (weights of shape {mean.shape} and {covariance.shape}, "
@@ -309,20 +313,31 @@ def _record_from(
         )
     if mean.dtype != np.dtype("<f8") or covariance.dtype != np.dtype("<f8"):
         raise PolicyFileError(f"{path}: corrupt policy file (weights are not float64)")
-    if _checksum(mean, covariance) != header["sha256"]:
+    if _checksum(mean, covariance) != checksum:
         raise PolicyFileError(f"{path}: corrupt policy file (checksum mismatch)")
     try:
-        config = KTDConfig.from_dict(header["config"])  # type: ignore[arg-type]
+        config = KTDConfig.from_dict(config_data)
     except (PolicyError, TypeError) as error:
         raise PolicyFileError(f"{path}: corrupt policy file (config: {error})") from None
     return PolicyRecord(
-        policy=header["policy"],  # type: ignore[arg-type]
-        signature=header["summary_signature"],  # type: ignore[arg-type]
+        policy=policy,
+        signature=signature,
         config=config,
         mean=mean,
         covariance=covariance,
-        stats=header["stats"],  # type: ignore[arg-type]
+        stats=stats,
     )
+
+
+def _field(path: Path, header: Mapping[str, object], key: str, kind: type[Field]) -> Field:
+    """A header field, checked to be of its JSON type."""
+    value = header.get(key)
+    if not isinstance(value, kind):
+        raise PolicyFileError(
+            f"{path}: corrupt policy file (header field {key!r} missing or not a "
+            f"{kind.__name__})"
+        )
+    return value
 
 
 __all__ = [

@@ -198,11 +198,13 @@ def goals(
     belief: BeliefState, matcher: Matcher, belief_aware: bool
 ) -> list[tuple[Partition, float]]:
     """The goals, best first: each as its most believed partition and the summed belief."""
-    grouped: dict[Hashable, list] = {}
+    first: dict[Hashable, Partition] = {}  # partitions come best first: the first is the best
+    mass: dict[Hashable, float] = {}
     for partition, b in belief.partitions():
-        entry = grouped.setdefault(_goal_key(partition, matcher, belief_aware), [partition, 0.0])
-        entry[1] += b
-    return sorted(((p, b) for p, b in grouped.values()), key=lambda pb: (-pb[1], pb[0].key))
+        key = _goal_key(partition, matcher, belief_aware)
+        first.setdefault(key, partition)
+        mass[key] = mass.get(key, 0.0) + b
+    return sorted(((first[k], mass[k]) for k in first), key=lambda pb: (-pb[1], pb[0].key))
 
 
 def d_status_of(views: Views) -> str:

@@ -15,10 +15,10 @@ from collections.abc import Callable, Iterable, Mapping
 from rdflib import RDFS, SKOS, URIRef
 
 from kb.errors import KnowledgeBaseError
-from kb.graphs import individual_triples, static_graph_of
+from kb.graphs import Triple, individual_triples, static_graph_of
 from kb.names import HUMAN, ROBOT, Individual, Names, check_identifier, local_name
 from kb.queries import static_types, static_values
-from kb.stores import Quad, Row
+from kb.stores import Quad, Row, bound
 from ontology.domain import Domain, DomainClass, Kind, Words
 from ontology.vocabulary import GRAPH_STATIC, ORO
 
@@ -41,7 +41,7 @@ def merge_words(old: Words | None, new: tuple[str, ...]) -> Words | None:
     return Words(words[0], tuple(words[1:])) if words else None
 
 
-def _static(triples: Iterable[tuple]) -> list[Quad]:
+def _static(triples: Iterable[Triple]) -> list[Quad]:
     return [(*t, GRAPH_STATIC) for t in triples]
 
 
@@ -55,7 +55,7 @@ class Catalog:
 
     def ontology_quads(self) -> list[Quad]:
         """The ontology and the types of the individuals it declares (class closure)."""
-        quads: list[Quad] = static_graph_of(self.domain.graph)  # type: ignore[assignment]
+        quads: list[Quad] = static_graph_of(self.domain.graph)
         for individual in self.domain.individuals.values():
             for class_name in individual.classes:
                 cls = self.domain.classes.get(class_name)
@@ -67,19 +67,19 @@ class Catalog:
         """Rebuilds the names from the static graph (``select`` runs a query on the store)."""
         types: dict[str, set[str]] = {}
         agents: dict[str, str] = {}
-        for s, c in select(static_types()):
+        for s, c in bound(select(static_types())):
             if c in (str(ORO.Human), str(ORO.Robot)):
                 agents[s] = HUMAN if c == str(ORO.Human) else ROBOT
             if c in self._class_by_iri or s in agents:
                 types.setdefault(s, set()).add(c)
         attributes: dict[str, dict[str, list[str]]] = {}
         by_iri = {str(a.iri): a for a in self.domain.attributes.values()}
-        for s, p, o in select(static_values([URIRef(i) for i in by_iri])):
+        for s, p, o in bound(select(static_values([URIRef(i) for i in by_iri]))):
             attribute = by_iri[p]
             value = next((v.name for v in attribute.values if str(v.iri) == o), local_name(o))
             attributes.setdefault(s, {}).setdefault(attribute.name, []).append(value)
         labels: dict[str, dict[str, list[str]]] = {}
-        for s, p, o in select(static_values([RDFS.label, SKOS.altLabel])):
+        for s, p, o in bound(select(static_values([RDFS.label, SKOS.altLabel]))):
             labels.setdefault(s, {}).setdefault(p, []).append(o)
         names = Names()
         for s, classes in sorted(types.items()):

@@ -18,6 +18,7 @@ from collections.abc import Iterable
 
 from rdflib import OWL, RDF, RDFS, SKOS, Graph, Literal, URIRef
 
+from kb.stores import Quad
 from ontology.domain import DomainClass, Relation
 from ontology.vocabulary import BAHIS, GRAPH_STATIC
 
@@ -82,7 +83,7 @@ def super_properties(domain_graph: Graph, relation: Relation) -> tuple[URIRef, .
     return tuple(sorted(found - _MARKER_PROPERTIES))
 
 
-def static_graph_of(domain_graph: Graph) -> list[tuple[object, object, object, URIRef]]:
+def static_graph_of(domain_graph: Graph) -> list[Quad]:
     """The ontology's triples as quads of the static graph."""
     return [(s, p, o, GRAPH_STATIC) for s, p, o in domain_graph]
 

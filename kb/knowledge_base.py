@@ -51,13 +51,14 @@ from kb.queries import (
     subject_facts,
     user_prefixes,
 )
-from kb.records import BeliefChange, BeliefRecord, Fact, Revision
-from kb.stores import Backend, ClosedBackend, Quad, Row, open_store
+from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
+from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
     FactsInput,
     GraphMirror,
+    Pair,
     check_cause,
     check_step,
     resolve_facts,
@@ -148,7 +149,7 @@ class KnowledgeBase:
     def _sync(self) -> None:
         """Rebuilds the registry and the write-side mirror from the store's contents."""
         self._catalog.sync(self._backend.select)
-        self._mirror.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
+        self._mirror.load(bound(self._backend.select(dynamic_graphs())))
         self._repair_digests()
         records = self._backend.select(last_record_query())
         self._seq = max((record_seq(r or "") for (r,) in records), default=0)
@@ -440,7 +441,7 @@ class KnowledgeBase:
         return bool(changed)
 
     def _update_human(
-        self, agent: str, facts: FactsInput, step: int, cause: str, how: str
+        self, agent: str, facts: FactsInput, step: int, cause: str, how: How
     ) -> list[str]:
         step = check_step(step)
         check_cause(cause)
@@ -455,8 +456,8 @@ class KnowledgeBase:
         self,
         agent: Individual,
         graph: URIRef,
-        desired: Mapping[URIRef, frozenset],
-        how: str | None,
+        desired: Mapping[URIRef, frozenset[Pair]],
+        how: How | None,
         step: int,
         cause: str,
     ) -> tuple[list[str], list[BeliefChange]]:
@@ -549,7 +550,7 @@ class KnowledgeBase:
             if not views:
                 return result
             predicates = [r.iri for r in self._domain.relations.values()]
-            rows = self._backend.select(graph_facts([g for _, g in views], predicates))
+            rows = bound(self._backend.select(graph_facts([g for _, g in views], predicates)))
             for g, s, p, o in rows:
                 result[by_graph[g]].append(
                     Fact(self._names.name_of(s), self._relation_name(p), self._names.name_of(o))
@@ -562,7 +563,7 @@ class KnowledgeBase:
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
             predicates = [r.iri for r in self._domain.relations.values()]
-            rows = self._backend.select(subject_facts(graph, entry.iri, predicates))
+            rows = bound(self._backend.select(subject_facts(graph, entry.iri, predicates)))
             return sorted((self._relation_name(p), self._names.name_of(o)) for p, o in rows)
 
     def values(self, agent: str | None, subject: str, relation: str) -> list[str]:
@@ -588,7 +589,7 @@ class KnowledgeBase:
         with self._lock:
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
-            rows = self._backend.select(subject_facts(graph, entry.iri, [WITHDRAWN]))
+            rows = bound(self._backend.select(subject_facts(graph, entry.iri, [WITHDRAWN])))
             return sorted(self._relation_name(o) for _, o in rows)
 
     def known_subjects(self, agent: str) -> set[str]:
@@ -599,7 +600,7 @@ class KnowledgeBase:
         """
         with self._lock:
             _, graph = self._view(agent)
-            rows = self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN]))
+            rows = bound(self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN])))
             return {self._names.name_of(s) for (s,) in rows}
 
     def revision(self, agent: str | None = None) -> Revision:
@@ -642,6 +643,7 @@ class KnowledgeBase:
                 return []
             graphs = [str(agent_graph(h.name)) for h in humans]
             view = self._divergence_view
+            pairs: list[tuple[str, str]]
             if fresh:
                 full, pairs = graphs, []
             else:

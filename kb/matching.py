@@ -13,7 +13,7 @@ describes is what the robot sees (DESIGN.md), is one query across the two graphs
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
@@ -30,11 +30,17 @@ from ontology.vocabulary import BAHIS
 THING_CLASSES = (BAHIS.MovableObject, BAHIS.Furniture, BAHIS.Container, BAHIS.Room)
 
 
-def _frozen_map(mapping: Mapping[str, object] | None, frozen_values: bool) -> Mapping:
-    items = dict(mapping or {})
-    if frozen_values:
-        items = {k: frozenset([v] if isinstance(v, str) else v) for k, v in items.items()}
-    return MappingProxyType(items)
+def _read_only(mapping: Mapping[str, str] | None) -> Mapping[str, str]:
+    return MappingProxyType(dict(mapping or {}))
+
+
+def _read_only_sets(
+    mapping: Mapping[str, str | Iterable[str]] | None,
+) -> Mapping[str, frozenset[str]]:
+    """A read-only copy whose values are sets (one value may be given as a string)."""
+    return MappingProxyType({
+        k: frozenset([v] if isinstance(v, str) else v) for k, v in (mapping or {}).items()
+    })
 
 
 @dataclass(frozen=True)
@@ -67,8 +73,8 @@ class Description:
 
     def __post_init__(self) -> None:
         # Read-only copies: a description is a value (hashable, safe to cache).
-        object.__setattr__(self, "attributes", _frozen_map(self.attributes, False))
-        object.__setattr__(self, "exclude_attributes", _frozen_map(self.exclude_attributes, True))
+        object.__setattr__(self, "attributes", _read_only(self.attributes))
+        object.__setattr__(self, "exclude_attributes", _read_only_sets(self.exclude_attributes))
         object.__setattr__(self, "relations", tuple(tuple(r) for r in self.relations))
         object.__setattr__(
             self, "exclude_relations", tuple(tuple(r) for r in self.exclude_relations)
@@ -82,7 +88,7 @@ class Description:
     def __hash__(self) -> int:
         return hash(self._key())
 
-    def _key(self) -> tuple:
+    def _key(self) -> tuple[object, ...]:
         return (
             self.type,
             tuple(sorted(self.attributes.items())),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import overload
 
 from rdflib import URIRef
 
@@ -112,6 +113,12 @@ class Names:
             return entry
         known = [e.name for e in self._by_name.values() if agent == "any" or e.agent == agent]
         raise UnknownNameError(what, str(name), known)
+
+    @overload
+    def name_of(self, iri: str) -> str: ...
+
+    @overload
+    def name_of(self, iri: None) -> None: ...
 
     def name_of(self, iri: str | None) -> str | None:
         """The name of an IRI from a query result (its local name when it is not ours)."""

@@ -16,10 +16,11 @@ from rdflib import RDF, Literal, URIRef
 
 from kb.graphs import GRAPH_PROVENANCE, record_iri
 from kb.queries import PROVENANCE, iri
+from kb.records import How
 from kb.stores import Quad
 from ontology.vocabulary import BAHIS
 
-HOW_TERMS = {
+HOW_TERMS: dict[How, URIRef] = {
     "perceived": BAHIS.perceived,
     "told": BAHIS.told,
     "injected": BAHIS.injected,
@@ -29,7 +30,7 @@ _HOW_NAMES = {str(term): name for name, term in HOW_TERMS.items()}
 
 
 def record_quads(
-    seq: int, agent: URIRef, subject: URIRef, how: str, step: int, cause: str
+    seq: int, agent: URIRef, subject: URIRef, how: How, step: int, cause: str
 ) -> list[Quad]:
     """The quads of one belief record."""
     node = record_iri(seq)

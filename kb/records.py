@@ -64,6 +64,6 @@ class BeliefChange:
 
     agent: str
     subject: str
-    how: str
+    how: How
     step: int
     cause: str = ""

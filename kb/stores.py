@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType
-from typing import Protocol
+from typing import NoReturn, Protocol, TypeGuard
 
 import pyoxigraph as ox
 from oxrdflib import OxigraphStore
@@ -30,8 +30,9 @@ from pyparsing import ParseException
 from rdflib import BNode, Dataset, Graph, Literal, URIRef
 from rdflib.exceptions import ParserError
 from rdflib.plugins.parsers.notation3 import BadSyntax
-from rdflib.plugins.parsers.ntriples import ParseError as NTriplesParseError
 from rdflib.plugins.sparql.processor import prepareQuery
+from rdflib.plugins.sparql.sparql import Query
+from rdflib.query import Result, ResultRow
 from rdflib.term import Node
 
 from kb.config import KBConfig
@@ -40,6 +41,7 @@ from kb.errors import KnowledgeBaseError, UnknownNameError
 Quad = tuple[Node, Node, Node, URIRef]
 """(subject, predicate, object, graph) in rdflib terms."""
 Row = tuple[str | None, ...]
+"""One result row: each cell the IRI or literal's lexical form, or None when unbound."""
 
 FORMATS: Mapping[str, tuple[str, ox.RdfFormat]] = MappingProxyType(
     {"trig": ("trig", ox.RdfFormat.TRIG), "nquads": ("nquads", ox.RdfFormat.N_QUADS)}
@@ -79,10 +81,15 @@ class Backend(Protocol):
     """The operations a knowledge base needs from a store."""
 
     name: str
-    dataset: Dataset
-    hash_joins: bool
-    """Whether the store hashes MINUS and evaluates LATERAL per row (Oxigraph): the divergence
-    query then uses the digests (`kb.divergence.digest_query`)."""
+
+    @property
+    def dataset(self) -> Dataset:
+        """The rdflib Dataset over the store."""
+
+    @property
+    def hash_joins(self) -> bool:
+        """Whether the store hashes MINUS and evaluates LATERAL per row (Oxigraph): the
+        divergence query then uses the digests (`kb.divergence.digest_query`)."""
 
     def select(self, query: str) -> list[Row]:
         """Runs one of the knowledge base's own SELECT queries."""
@@ -126,7 +133,7 @@ class MemoryBackend:
             )
         self.dataset = Dataset(store="Memory")
         self._graphs: dict[URIRef, Graph] = {}
-        self._prepared: dict[str, object] = {}
+        self._prepared: dict[str, Query] = {}
         # rdflib reports some errors in users' queries (an undeclared prefix) as a bare
         # Exception; an empty Oxigraph store checks the syntax first, with a clear message.
         self._checker = ox.Store()
@@ -137,7 +144,7 @@ class MemoryBackend:
             graph = self._graphs[iri] = self.dataset.graph(iri)
         return graph
 
-    def _prepare(self, query: str, prefixes: Mapping[str, str] | None = None) -> object:
+    def _prepare(self, query: str, prefixes: Mapping[str, str] | None = None) -> Query:
         prepared = self._prepared.get(query) if prefixes is None else None
         if prepared is None:
             prepared = prepareQuery(query, initNs=dict(prefixes or {}))
@@ -149,16 +156,14 @@ class MemoryBackend:
 
     def select(self, query: str) -> list[Row]:
         with rdflib_quiet():
-            result = self.dataset.query(self._prepare(query))
-            return [tuple(None if v is None else str(v) for v in row) for row in result]
+            return _result_rows(self.dataset.query(self._prepare(query)))
 
     def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
         prepared = self._prepare(query)
         rows: list[Row] = []
         with rdflib_quiet():
             for binding in bindings:
-                result = self.dataset.query(prepared, initBindings=dict(binding))
-                rows += [tuple(None if v is None else str(v) for v in row) for row in result]
+                rows += _result_rows(self.dataset.query(prepared, initBindings=dict(binding)))
         return rows
 
     def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
@@ -176,11 +181,11 @@ class MemoryBackend:
                 if result.type == "ASK":
                     return bool(result.askAnswer)
                 if result.type in ("CONSTRUCT", "DESCRIBE"):
-                    rows = [(str(s), str(p), str(o)) for s, p, o in result.graph]
-                    return ["subject", "predicate", "object"], rows
+                    graph = result.graph if result.graph is not None else ()
+                    triples: list[Row] = [(str(s), str(p), str(o)) for s, p, o in graph]
+                    return ["subject", "predicate", "object"], triples
                 variables = [str(v) for v in result.vars or ()]
-                rows = [tuple(None if v is None else str(v) for v in row) for row in result]
-                return variables, rows
+                return variables, _result_rows(result)
         except OSError as error:  # e.g. a SERVICE clause whose endpoint cannot be reached
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 
@@ -211,7 +216,7 @@ class MemoryBackend:
         try:
             with rdflib_quiet():
                 self.dataset.parse(source=str(path), format=FORMATS[fmt][0])
-        except (BadSyntax, NTriplesParseError, ParserError, SyntaxError, ValueError) as error:
+        except (BadSyntax, ParserError, SyntaxError, ValueError) as error:
             # ValueError includes UnicodeDecodeError (a binary file)
             raise KnowledgeBaseError(f"{path}: not a valid {fmt} file: {one_line(error)}") from None
         self._graphs.clear()
@@ -236,8 +241,57 @@ def _to_ox(term: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
     raise KnowledgeBaseError(f"cannot store the RDF term {term!r}")
 
 
-def _ox_value(term: object) -> str | None:
-    return None if term is None else term.value  # type: ignore[attr-defined]
+def bound(rows: Iterable[Row]) -> list[tuple[str, ...]]:
+    """The rows of a query that binds every variable it selects (the knowledge base's own
+    queries without OPTIONAL), typed as such.
+
+    Raises:
+        KnowledgeBaseError: a cell is unbound: the query is not of that kind.
+    """
+    found: list[tuple[str, ...]] = []
+    for row in rows:
+        if not _all_bound(row):
+            raise KnowledgeBaseError(f"a query left a variable unbound: {row!r}")
+        found.append(row)
+    return found
+
+
+def _all_bound(row: Row) -> TypeGuard[tuple[str, ...]]:
+    return None not in row
+
+
+def _result_rows(result: Result) -> list[Row]:
+    """The rows of an rdflib SELECT result, each cell a string or None (unbound)."""
+    return [
+        tuple(None if v is None else str(v) for v in row)
+        for row in result
+        if isinstance(row, ResultRow)
+    ]
+
+
+def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
+    """The Oxigraph term of a quad's subject or graph (an IRI or a blank node)."""
+    found = _to_ox(term)
+    if isinstance(found, ox.Literal):
+        raise KnowledgeBaseError(f"a literal cannot be a subject or a graph: {term!r}")
+    return found
+
+
+def _ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
+    if not isinstance(p, URIRef):
+        raise KnowledgeBaseError(f"a predicate must be an IRI, got {p!r}")
+    return ox.Quad(_ox_resource(s), ox.NamedNode(str(p)), _to_ox(o), _ox_resource(g))
+
+
+def _ox_value(term: ox.NamedNode | ox.BlankNode | ox.Literal | None) -> str | None:
+    return None if term is None else term.value
+
+
+def _solutions(result: ox.QuerySolutions | ox.QueryBoolean | ox.QueryTriples) -> ox.QuerySolutions:
+    """The solutions of one of the knowledge base's own SELECT queries."""
+    if not isinstance(result, ox.QuerySolutions):
+        raise KnowledgeBaseError("expected the solutions of a SELECT query")
+    return result
 
 
 class OxigraphBackend:
@@ -253,18 +307,21 @@ class OxigraphBackend:
             raise KnowledgeBaseError(
                 f"{config.path}: cannot open the Oxigraph store: {one_line(error)}"
             ) from None
-        self.dataset = Dataset(store=OxigraphStore(store=self._store))
+        self._rdflib_store = OxigraphStore(store=self._store)
+        self.dataset = Dataset(store=self._rdflib_store)
 
     def select(self, query: str) -> list[Row]:
         # a list inside tuple(): 30% faster than a generator on the divergence rows
-        solutions = self._store.query(query)
+        solutions = _solutions(self._store.query(query))
         return [tuple([None if t is None else t.value for t in row]) for row in solutions]
 
     def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
         rows: list[Row] = []
         for binding in bindings:
-            subs = {ox.Variable(k): ox.NamedNode(str(v)) for k, v in binding.items()}
-            solutions = self._store.query(query, substitutions=subs)
+            subs: dict[ox.Variable, ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple] = {
+                ox.Variable(k): ox.NamedNode(str(v)) for k, v in binding.items()
+            }
+            solutions = _solutions(self._store.query(query, substitutions=subs))
             rows += [tuple(_ox_value(t) for t in solution) for solution in solutions]
         return rows
 
@@ -274,8 +331,10 @@ class OxigraphBackend:
             if isinstance(result, ox.QueryBoolean):
                 return bool(result)
             if isinstance(result, ox.QueryTriples):
-                rows = [(t.subject.value, t.predicate.value, t.object.value) for t in result]
-                return ["subject", "predicate", "object"], rows
+                triples: list[Row] = [
+                    (t.subject.value, t.predicate.value, t.object.value) for t in result
+                ]
+                return ["subject", "predicate", "object"], triples
             variables = [v.value for v in result.variables]
             return variables, [tuple(_ox_value(t) for t in solution) for solution in result]
         except SyntaxError as error:
@@ -284,8 +343,8 @@ class OxigraphBackend:
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
-        removed = [ox.Quad(_to_ox(s), _to_ox(p), _to_ox(o), _to_ox(g)) for s, p, o, g in remove]
-        added = [ox.Quad(_to_ox(s), _to_ox(p), _to_ox(o), _to_ox(g)) for s, p, o, g in add]
+        removed = [_ox_quad(s, p, o, g) for s, p, o, g in remove]
+        added = [_ox_quad(s, p, o, g) for s, p, o, g in add]
         if not removed:
             if added:
                 self._store.extend(added)  # one transaction
@@ -315,7 +374,7 @@ class OxigraphBackend:
     def close(self) -> None:
         # The directory lock goes with the last reference to the Oxigraph store.
         self._store.flush()
-        self.dataset.store._store = None  # type: ignore[attr-defined]
+        self._rdflib_store._store = None
         del self._store
 
 
@@ -329,7 +388,7 @@ class ClosedBackend:
     def __init__(self, name: str) -> None:
         self.name = name
 
-    def __getattr__(self, attribute: str) -> object:
+    def __getattr__(self, attribute: str) -> NoReturn:
         raise KnowledgeBaseError(f"the knowledge base ({self.name} store) is closed")
 
 

@@ -27,6 +27,7 @@ import hashlib
 import operator
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import SupportsIndex
 
 from rdflib import URIRef
 
@@ -89,11 +90,10 @@ def with_digest(
 
 def check_step(step: object) -> int:
     """A valid step number (numpy integers accepted, bools not)."""
-    try:
-        value = operator.index(step)  # type: ignore[arg-type]
-    except TypeError:
-        raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}") from None
-    if value < 0 or isinstance(step, bool):
+    if isinstance(step, bool) or not isinstance(step, SupportsIndex):
+        raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}")
+    value = operator.index(step)
+    if value < 0:
         raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}")
     return value
 
@@ -194,7 +194,7 @@ class GraphMirror:
         """The graph's revision: its writes so far and the digest of its compared facts."""
         return Revision(f"{self._digests.get(graph, 0):032x}", self._writes.get(graph, 0))
 
-    def load(self, rows: Iterable[tuple[str, str, str, str]]) -> None:
+    def load(self, rows: Iterable[tuple[str, ...]]) -> None:
         """Rebuilds the mirror from ``(graph, subject, predicate, object)`` rows of the store."""
         graphs: dict[URIRef, dict[URIRef, set[Pair]]] = {}
         for g, s, p, o in rows:
