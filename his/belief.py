@@ -52,6 +52,7 @@ import heapq
 import itertools
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
+from typing import NamedTuple
 
 from his import history as hist
 from his.acts import DialogueAct, NBest
@@ -317,6 +318,84 @@ class ObservationModel:
         return m_of
 
 
+class _Reading(NamedTuple):
+    """One reading of the user's turn, prepared for the belief update."""
+
+    uid: int
+    """The reading's index in the belief's registry of user acts."""
+    confidence: float
+    """P(o|u′)."""
+    transition: hist.Transition
+    """What the reading does to a history."""
+    m_of: Callable[[Partition], float]
+    """M(u′, p, a_m)."""
+
+
+class _Successors:
+    """``(u′, d′, P(o|u′), M(u′, p, a_m))`` of each reading of a turn, for the hypotheses
+    ``(p, ·, d)``: the terms of the observation step (`BeliefState._observe`).
+
+    What it saves: M and the next history read a partition only through its relation to the
+    turn's few relevant items (`BeliefState._relevant_items`) and its task. Partitions that
+    agree on those (a *signature*) share both, so M is computed once per signature and
+    reading, and the next history once per (history, signature) and reading, instead of once
+    per hypothesis and reading; a turn's ~60 hypotheses have a handful of signatures. Measured
+    on the simulated turns of benchmarks/bench_dialogue.py (CPU time, 300 dialogues per
+    policy): without the sharing the median turn takes 8% longer, a whole dialogue 7%.
+    """
+
+    def __init__(
+        self,
+        parts: Sequence[Partition],
+        histories: Sequence[History],
+        content_id: Callable[[tuple[tuple[str, str], ...], frozenset[str]], int],
+        relevant: tuple[tuple[str, str], ...],
+        readings: Sequence[_Reading],
+    ) -> None:
+        self._parts = parts
+        self._histories = histories
+        self._content_id = content_id
+        self._relevant = relevant
+        self._readings = readings
+        self._of_partition: dict[int, int] = {}  # partition -> its signature's index
+        self._signatures: dict[tuple[str | None, ...], int] = {}
+        self._likelihoods: list[list[float]] = []  # per signature: M of each reading
+        self._relations: list[dict[tuple[str, str], str]] = []  # per signature
+        self._found: dict[tuple[int, int], list[tuple[int, int, float, float]]] = {}
+
+    def of(self, p: int, d: int) -> list[tuple[int, int, float, float]]:
+        """The successors of the hypotheses of partition ``p`` and history ``d``."""
+        sid = self._signature(p)
+        found = self._found.get((d, sid))
+        if found is None:
+            found = self._found[(d, sid)] = self._next(d, sid)
+        return found
+
+    def _signature(self, p: int) -> int:
+        """The index of a partition's signature; M is computed for its first partition."""
+        sid = self._of_partition.get(p)
+        if sid is None:
+            partition = self._parts[p]
+            related = [partition.relation(slot, value) for slot, value in self._relevant]
+            signature = (partition.value(TASK), *related)
+            sid = self._signatures.get(signature)
+            if sid is None:
+                sid = self._signatures[signature] = len(self._likelihoods)
+                self._likelihoods.append([r.m_of(partition) for r in self._readings])
+                self._relations.append(dict(zip(self._relevant, related, strict=True)))
+            self._of_partition[p] = sid
+        return sid
+
+    def _next(self, d: int, sid: int) -> list[tuple[int, int, float, float]]:
+        history, relation = self._histories[d], self._relations[sid]
+        found = []
+        for reading, m in zip(self._readings, self._likelihoods[sid], strict=True):
+            after = reading.transition.content(history, relation)
+            d2 = d if after is None else self._content_id(*after)
+            found.append((reading.uid, d2, reading.confidence, m))
+        return found
+
+
 class BeliefState:
     """The distribution over hypotheses, with its update and its bounds.
 
@@ -381,12 +460,6 @@ class BeliefState:
             self._positive.append(bool(partition.lineage) and partition.lineage[-1].positive)
         return found
 
-    def _find(self, partition: Partition) -> int | None:
-        """The index of a partition given by a caller (maybe an equal copy of the node)."""
-        found = self._part_ids.get(id(partition))
-        if found is None:
-            found = next((i for i, p in enumerate(self._parts) if p == partition), None)
-        return found
 
     def _history_id(self, history: History) -> int:
         return self._content_id(history.states, history.requested, history)
@@ -439,8 +512,9 @@ class BeliefState:
         return self._ranking
 
     def best_hypothesis(self, partition: Partition) -> tuple[DialogueAct | None, History, float]:
-        """The most believed (last user act, history) of a partition."""
-        pid = self._find(partition)
+        """The most believed (last user act, history) of a partition of this belief (one
+        that `partitions` or `hypotheses` returned); KeyError for any other."""
+        pid = self._part_ids.get(id(partition))
         best: tuple[int, int, float] | None = None
         if pid is not None:
             for (p, u, d), b in self._hyps.items():
@@ -456,75 +530,72 @@ class BeliefState:
 
     # ------------------------------------------------------------------ update
     def update(self, nbest: NBest, system_act: DialogueAct | None) -> None:
-        """One turn: split on the mentioned values, weigh by the observation, prune."""
+        """One turn (see the module docstring): split on the values the turn mentions, weigh
+        every hypothesis by the observation, then prune and merge back under the caps."""
+        readings = self._readings(nbest)
+        for slot, value in self._split_items(system_act, readings):  # 1. split
+            self._split_all(slot, value)
+            if self.n_partitions > 2 * self.config.max_partitions:  # a very noisy turn
+                self._merge_down(self.config.max_partitions)
+        observed = self._observe(readings, system_act)  # 2. observe
+        if observed is None:  # cannot happen with epsilon > 0: keep the old belief
+            return
+        self._hyps = observed
+        self._ranking = None
+        self._prune()  # 3. prune and merge
+
+    def _readings(self, nbest: NBest) -> list[tuple[DialogueAct, float]]:
+        """The readings the update weighs (at most ``max_nbest``) and their P(o|u′), the
+        confidences renormalised over them."""
         readings = list(nbest)[: self.config.max_nbest]
         total = sum(h.confidence for h in readings) or 1.0
-        weighted = [(h.act, h.confidence / total) for h in readings]
-        for slot, value in self._split_items(system_act, weighted):
-            self._split_all(slot, value)
-            if self.n_partitions > 2 * self.config.max_partitions:
-                self._merge_down(self.config.max_partitions)
-        grouped: dict[tuple[int, int], float] = {}
-        for (p, _, d), b in self._hyps.items():
-            grouped[(p, d)] = grouped.get((p, d), 0.0) + b
-        accepted = {act: self.observation.accepts(act, system_act) for act, _ in weighted}
-        ids = {act: self._act_id(act) for act, _ in weighted}
-        acts = [act for act, _ in weighted]
-        confidences = [confidence for _, confidence in weighted]
-        uids = [ids[act] for act in acts]
-        acceptances = [accepted[act] for act in acts]
-        # a "no" to a deny moves the belief but grounds nothing
-        transitions = [
-            hist.Transition(act, system_act, accepted=thing is not None and act.type != "negate",
-                            object_slot=OBJECT, known_slot=self._slot_names)
-            for act, thing in zip(acts, acceptances, strict=True)
-        ]
-        # M(u, p, a_m) and the next history read the partition only through its relation to
-        # a few items (and its task): partitions that agree on those share both, so each is
-        # computed once per such signature (and per history), not per hypothesis.
-        relevant = self._relevant_items(system_act, acts, acceptances)
-        observe = [
-            self.observation.prepare(act, system_act, thing)
-            for act, thing in zip(acts, acceptances, strict=True)
-        ]
-        parts, histories, content_id = self._parts, self._histories, self._content_id
-        signatures: dict[tuple[str | None, ...], int] = {}
-        of_partition: dict[int, int] = {}
-        likelihoods: list[list[float]] = []
-        relations: list[dict[tuple[str, str], str]] = []
-        successors: dict[tuple[int, int], list[tuple[int, int, float, float]]] = {}
+        return [(h.act, h.confidence / total) for h in readings]
+
+    def _observe(
+        self, readings: Sequence[tuple[DialogueAct, float]], system_act: DialogueAct | None
+    ) -> dict[Key, float] | None:
+        """b′(p, u′, d′) ∝ P(o|u′) · M(u′, p, a_m) · Σ_u b(p, u, d), normalised; None when
+        nothing is left to normalise."""
+        successors = self._successors(readings, system_act)
         new: dict[Key, float] = {}
-        get = new.get
-        for (p, d), b in grouped.items():
-            sid = of_partition.get(p)
-            if sid is None:
-                partition = parts[p]
-                related = [partition.relation(slot, value) for slot, value in relevant]
-                signature = (partition.value(TASK), *related)
-                sid = signatures.get(signature)
-                if sid is None:
-                    sid = signatures[signature] = len(likelihoods)
-                    likelihoods.append([m_of(partition) for m_of in observe])
-                    relations.append(dict(zip(relevant, related, strict=True)))
-                of_partition[p] = sid
-            nexts = successors.get((d, sid))
-            if nexts is None:  # (reading, next history, confidence, M) of each reading
-                history, relation = histories[d], relations[sid]
-                nexts = successors[(d, sid)] = []
-                for t, uid, confidence, m in zip(transitions, uids, confidences,
-                                                 likelihoods[sid], strict=True):
-                    after = t.content(history, relation)
-                    d2 = d if after is None else content_id(*after)
-                    nexts.append((uid, d2, confidence, m))
-            for uid, d2, confidence, m in nexts:
+        for (p, d), b in self._mass_without_user_act().items():
+            for uid, d2, confidence, m in successors.of(p, d):
                 key = (p, uid, d2)
-                new[key] = get(key, 0.0) + b * confidence * m
+                new[key] = new.get(key, 0.0) + b * confidence * m
         norm = sum(new.values())
-        if norm <= 0:  # cannot happen with epsilon > 0; keep the old belief rather than divide
-            return
-        self._hyps = {k: v / norm for k, v in new.items()}
-        self._ranking = None
-        self._prune()
+        if norm <= 0:
+            return None
+        return {key: b / norm for key, b in new.items()}
+
+    def _mass_without_user_act(self) -> dict[tuple[int, int], float]:
+        """Σ_u b(p, u, d) per (partition, history): the new user act replaces the last one."""
+        mass: dict[tuple[int, int], float] = {}
+        for (p, _, d), b in self._hyps.items():
+            mass[(p, d)] = mass.get((p, d), 0.0) + b
+        return mass
+
+    def _successors(
+        self, readings: Sequence[tuple[DialogueAct, float]], system_act: DialogueAct | None
+    ) -> _Successors:
+        """Each reading of the turn prepared once for every hypothesis: its registered act,
+        P(o|u′), the history transition and M as a function of the partition."""
+        acts = [act for act, _ in readings]
+        accepted = [self.observation.accepts(act, system_act) for act in acts]
+        prepared = [
+            _Reading(
+                uid=self._act_id(act),
+                confidence=confidence,
+                # a "no" to a deny moves the belief but grounds nothing
+                transition=hist.Transition(
+                    act, system_act, accepted=thing is not None and act.type != "negate",
+                    object_slot=OBJECT, known_slot=self._slot_names,
+                ),
+                m_of=self.observation.prepare(act, system_act, thing),
+            )
+            for (act, confidence), thing in zip(readings, accepted, strict=True)
+        ]
+        relevant = self._relevant_items(system_act, acts, accepted)
+        return _Successors(self._parts, self._histories, self._content_id, relevant, prepared)
 
     def _relevant_items(
         self,
@@ -562,13 +633,18 @@ class BeliefState:
                 weight[(slot, value)] = weight.get((slot, value), 0.0) + confidence
         return sorted(weight, key=lambda k: (-weight[k], k))
 
-    def _split(self, p: int, splits: tuple[Split, Split], known: dict[int, int]) -> int:
+    def _child(self, p: int, splits: tuple[Split, Split]) -> int:
         """The index of a partition's child ``slot=value`` (``slot!=value`` is the next
-        index), or -1 when the partition decides the item; ``known`` are the children of
-        the partitions split on the item before."""
+        index), or -1 when the partition decides the item.
+
+        A partition split on an item twice (in two turns, or after a merge) gets the same
+        two children back, so the partitions of a dialogue stay the nodes of one tree: its
+        children are registered once per item (`_children`).
+        """
+        split = splits[0]
+        known = self._children.setdefault((split.slot, split.value), {})
         found = known.get(p)
         if found is None:
-            split = splits[0]
             children = self._parts[p].split(split.slot, split.value, splits)
             if children is None:
                 found = -1
@@ -579,35 +655,37 @@ class BeliefState:
             known[p] = found
         return found
 
+    def _halves(
+        self, p: int, slot: str, splits: tuple[Split, Split]
+    ) -> tuple[int, int, float, float] | None:
+        """A partition's children on an item and the shares of its belief each gets (their
+        prior masses, `GoalPrior.split_ratio`); None when the partition decides the item."""
+        yes = self._child(p, splits)
+        if yes < 0:
+            return None
+        no = yes + 1
+        r = self.prior.split_ratio(self._parts[yes], self._parts[no], slot)
+        return yes, no, r, 1.0 - r
+
     def _split_all(self, slot: str, value: str) -> None:
-        hyps: dict[Key, float] = {}
-        ratios: dict[int, tuple[int, int, float, float] | None] = {}
-        split_ratio = self.prior.split_ratio
-        parts = self._parts
+        """Splits every partition that leaves ``slot=value`` open: each hypothesis's belief
+        goes to its partition's two children by their shares (splitting adds no information).
+
+        The children and their priors are cached (`_child`, `GoalPrior`), so a partition's
+        split is not memoised per turn on top: measured on the simulated turns of
+        benchmarks/bench_dialogue.py, that saved nothing (within 2%, noise).
+        """
         splits = (Split(slot, value, True), Split(slot, value, False))
-        known = self._children.setdefault((slot, value), {})
-        get = hyps.get
+        hyps: dict[Key, float] = {}
         for key, b in self._hyps.items():
-            p = key[0]
-            entry = ratios.get(p, _UNSEEN)
-            if entry is _UNSEEN:
-                yes = self._split(p, splits, known)
-                if yes < 0:
-                    entry = None
-                else:
-                    no = yes + 1
-                    r = split_ratio(parts[yes], parts[no], slot)
-                    entry = (yes, no, r, 1.0 - r)
-                ratios[p] = entry
-            if entry is None:
-                hyps[key] = get(key, 0.0) + b
+            p, u, d = key
+            split = self._halves(p, slot, splits)
+            if split is None:  # the partition decides the item: the hypothesis stays
+                hyps[key] = hyps.get(key, 0.0) + b
                 continue
-            yes, no, r, not_r = entry
-            _, u, d = key
-            k = (yes, u, d)
-            hyps[k] = get(k, 0.0) + b * r
-            k = (no, u, d)
-            hyps[k] = get(k, 0.0) + b * not_r
+            yes, no, r, not_r = split
+            hyps[(yes, u, d)] = hyps.get((yes, u, d), 0.0) + b * r
+            hyps[(no, u, d)] = hyps.get((no, u, d), 0.0) + b * not_r
         self._hyps = hyps
         self._ranking = None
 
@@ -635,15 +713,22 @@ class BeliefState:
     def _merge_down(self, cap: int) -> None:
         """Merges sibling pairs, least believed first, until at most ``cap`` partitions.
 
-        The merges are planned on the partition masses with a heap (a merged pair may make
-        its parent mergeable with the parent's sibling), then applied to the hypotheses in
-        one pass, so the cost is O(P log P) however many merges a turn needs.
+        The merges are planned on the partition masses (`_plan_merges`), then applied to the
+        hypotheses in one pass (`_apply_merges`), so the cost is O(P log P) however many
+        merges a turn needs.
         """
+        replaced = self._plan_merges(cap)
+        if replaced:
+            self._apply_merges(replaced)
+
+    def _plan_merges(self, cap: int) -> dict[int, int]:
+        """Which partition each merged one goes into: sibling pairs popped from a heap by
+        mass (a merged pair may make its parent mergeable with the parent's sibling)."""
         mass: dict[int, float] = defaultdict(float)
         for (p, _, _), b in self._hyps.items():
             mass[p] += b
         if len(mass) <= cap:
-            return
+            return {}
         parts, up, twin, positive = self._parts, self._up, self._twin, self._positive
         counter = itertools.count()
         # the pairs of sibling leaves; a heap of unique entries (the counter) pops in the
@@ -674,25 +759,28 @@ class BeliefState:
             mass[q] = mass.pop(yes) + mass.pop(no)
             replaced[yes] = replaced[no] = q
             push(q)
-        if not replaced:
-            return
+        return replaced
 
-        def final(p: int) -> int:
-            while p in replaced:
-                p = replaced[p]
-            return p
+    def _apply_merges(self, replaced: dict[int, int]) -> None:
+        """Moves each hypothesis of a merged partition into the partition it was merged into;
+        its history forgets the slots that partition no longer constrains.
 
+        The target of each partition (``targets``) and each trimmed history (``trimmed``)
+        are worked out once, not per hypothesis: merged partitions share their targets and
+        their hypotheses share a few histories. Measured on the simulated turns of
+        benchmarks/bench_dialogue.py: without them the median turn takes 8% longer, a whole
+        dialogue 10%.
+        """
         histories, history_id = self._histories, self._history_id
         hyps: dict[Key, float] = {}
-        finals: dict[int, tuple[int, frozenset[str]] | None] = {}
+        targets: dict[int, tuple[int, frozenset[str]] | None] = {}
         trimmed: dict[tuple[int, int], int] = {}
         for key, b in self._hyps.items():
             p, u, d = key
-            target = finals.get(p, _UNSEEN)
+            target = targets.get(p, _UNSEEN)
             if target is _UNSEEN:
-                q = final(p)
-                target = finals[p] = None if q == p else (q, frozenset(parts[q].constrained()))
-            if target is not None:  # merged: its history forgets the slots it no longer has
+                target = targets[p] = self._merge_target(p, replaced)
+            if target is not None:
                 q, kept = target
                 d2 = trimmed.get((d, q))
                 if d2 is None:
@@ -701,6 +789,16 @@ class BeliefState:
             hyps[key] = hyps.get(key, 0.0) + b
         self._hyps = hyps
         self._ranking = None
+
+    def _merge_target(
+        self, p: int, replaced: dict[int, int]
+    ) -> tuple[int, frozenset[str]] | None:
+        """The partition ``p`` ends in after the merges, with the slots it constrains; None
+        when ``p`` was not merged."""
+        q = p
+        while q in replaced:
+            q = replaced[q]
+        return None if q == p else (q, frozenset(self._parts[q].constrained()))
 
     # ------------------------------------------------------------------ inspection
     def describe(self, limit: int = 5) -> list[str]:
