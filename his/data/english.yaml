@@ -62,34 +62,34 @@ fillers: [the, a, an, one, ones, my, mine, our, ours, yours, i, we, some, any, p
           "dont remember", "do not remember", dunno]
 
 # Common English words that must never be "corrected" into a domain word by the typo rule
-# ("look" is not a misspelt "book", "call" not a misspelt "ball").
+# ("look" is not a misspelt "book", "call" not a misspelt "ball"). The domain's own words are
+# never corrected either, but they need no entry here: every rdfs:label and skos:altLabel of
+# the ontology is in the parser's vocabulary, and the typo rule only touches words outside it.
 known: [look, looks, took, cook, hook, nook, rook, call, fall, hall, tall, wall, bell, bill,
-        hill, mall, pall, tell, sell, well, will, fill, kill, mill, till, ball, read, reed,
-        road, rod, bad, bed, bet, bit, bat, but, cut, cat, hat, mat, rat, sat, fat, vat, bag,
-        big, bug, mud, mad, mid, red, rid, rub, hug, mug, rug, jug, dug, tug, bog, dog, fog,
-        hog, log, jog, cup, cap, cop, top, tip, tap, pot, pit, pat, put, gut, got, get, set,
-        sit, let, lot, not, nut, net, new, now, how, who, why, when, then, than, this, that,
-        these, those, there, their, they, them, here, hear, heard, near, dear, fear, gear,
-        year, wear, where, were, what, want, went, wait, walk, talk, take, make, made, bake,
-        cake, lake, like, bike, hike, mike, more, most, must, much, many, some, same, sure,
-        pure, care, core, cure, come, came, game, name, time, tame, home, hope, rope, more,
-        give, live, love, move, have, hand, band, land, sand, send, bend, lend, mend, tend,
-        find, kind, mind, wind, bind, blue, glue, "true", clue, room, boom, doom, zoom, door,
-        floor, flour, four, your, hour, pour, sour, tour, over, ever, even, open, oven, close,
-        clothes, cloth, both, bath, path, math, with, wish, dish, fish, push, bush, rush, gold,
-        bold, cold, fold, hold, told, sold, good, food, mood, wood, hood, foot, boot,
-        root, soot, shoot, shot, slot, spot, shop, ship, chip, chop, drop, stop, step, stay,
-        play, pray, gray, grey, green, greed, great, treat, bread, break, brown, crown, clown,
-        down, town, gown, bring, ring, wing, sing, king, thing, think, thank, drink, pink,
-        sink, link, black, block, clock, click, thick, thin, chin, shin, spin, skin, into,
-        onto, unto, also, okay, yeah, fine, nine, line, mine, wine, pine, dine, done, gone,
-        bone, cone, lone, none, tone, zone, once, nice, rice, mice, dice, ice, page, cage,
-        wage, sage, hard, card, yard, word, work, fork, cork, pork, park, dark, mark, bark,
-        table, cable, able, fable, label, shelf, self, elf, half, calf, glass, class, grass,
-        brass, mass, pass, less, mess, dress, press, cross, boss, loss, toss, box, fox, sox,
-        six, fix, mix, wax, tax, fax, top, toy, boy, joy, soy, coy, buy, guy, bye, dye, eye,
-        lie, pie, tie, die, see, bee, fee, tee, wee, sea, tea, pea, yet, wet, pet, jet,
-        vet, bet, "yes", "no", "on", "off"]
+        hill, mall, pall, tell, sell, well, will, fill, kill, mill, till, read, reed, road,
+        rod, bad, bet, bit, bat, but, cut, cat, hat, mat, rat, sat, fat, vat, bag, big, bug,
+        mud, mad, mid, rid, rub, hug, rug, jug, dug, tug, bog, dog, fog, hog, log, jog, cap,
+        cop, tip, tap, pot, pit, pat, gut, got, set, sit, let, lot, not, nut, net, new, now,
+        how, who, why, when, then, than, this, that, these, those, there, their, they, them,
+        here, hear, heard, near, dear, fear, gear, year, wear, where, were, what, want,
+        went, wait, walk, talk, make, bake, cake, lake, like, bike, hike, mike, more, most,
+        must, much, many, some, same, sure, pure, care, core, cure, come, came, game, name,
+        time, tame, home, hope, rope, live, love, have, band, land, sand, send, bend, lend,
+        mend, tend, find, kind, mind, wind, bind, glue, "true", clue, boom, doom, zoom,
+        door, floor, flour, four, your, hour, pour, sour, tour, over, ever, even, open,
+        oven, close, clothes, cloth, both, bath, path, math, with, wish, fish, push, bush,
+        rush, gold, bold, cold, fold, hold, told, sold, good, food, mood, wood, hood, foot,
+        boot, root, soot, shoot, shot, slot, spot, shop, ship, chip, chop, drop, stop, step,
+        stay, play, pray, gray, grey, greed, great, treat, bread, break, crown, clown, down,
+        town, gown, ring, wing, sing, king, think, thank, drink, pink, sink, link, block,
+        clock, click, thick, thin, chin, shin, spin, skin, into, onto, unto, also, okay,
+        yeah, fine, nine, line, mine, wine, pine, dine, done, gone, bone, cone, lone, none,
+        tone, zone, once, nice, rice, mice, dice, ice, page, cage, wage, sage, hard, card,
+        yard, word, work, fork, cork, pork, park, dark, mark, bark, cable, able, fable,
+        label, self, elf, half, calf, class, grass, brass, mass, pass, less, mess, dress,
+        press, cross, boss, loss, toss, fox, sox, six, fix, mix, wax, tax, fax, boy, joy,
+        soy, coy, buy, guy, bye, dye, eye, lie, pie, tie, die, see, bee, fee, tee, wee, sea,
+        tea, pea, yet, wet, pet, jet, vet, "yes", "no", "on", "off"]
 
 # Sentence templates of the generator. {object} etc. are noun phrases built from the
 # ontology's labels ("the brown book", "the table in the kitchen"); {verb} is a task label.

@@ -8,6 +8,7 @@ from language_world import flat_kb, gadget_domain, kitchen_kb
 from his.acts import DialogueAct
 from his.lexicon import EnglishWords, Lexicon, LexiconError, normalise
 from his.parser import Parser, ParserConfig, ParserConfigError
+from ontology import load_domain
 
 
 @pytest.fixture(scope="module")
@@ -86,6 +87,16 @@ def test_common_words_are_not_corrected_into_domain_words(flat):
     # "look" is one edit from "book", "call" from "ball": they are English, not typos
     assert "type" not in flat.parse("look at the table").best
     assert flat.parse("call me").best == DialogueAct.null()
+
+
+@pytest.mark.parametrize("domain", ["flat", "kitchen"])
+def test_the_language_file_holds_no_domain_word(domain):
+    # the domain's words come from its labels; those are never corrected because they are
+    # the vocabulary, so the English file needs none of them (prepositions aside)
+    words = Lexicon.from_domain(load_domain(domain), EnglishWords.load({})).vocabulary
+    assert EnglishWords.load().known & words <= {"on", "near"}
+    lexicon = Lexicon.from_domain(load_domain(domain))
+    assert not any(lexicon.corrections(word) for word in words)
 
 
 def test_a_class_with_several_landmarks_gives_the_class(flat):
