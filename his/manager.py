@@ -19,13 +19,28 @@ when individuals are added. `start` (a new dialogue) and `refresh` check whether
 graphs changed (`kb.revision`, no query) and read again only a graph in a state not seen
 before (his/matching.py), so a new dialogue on an unchanged world costs no query.
 
-Example (``kb`` holding the flat with ROBOT and ALICE, as in tests/his/dialogue_world.py)::
+Example: the false-belief situation of the study (ALICE saw the books before the robot's
+view of them was swapped; tests/his/dialogue_world.py builds the whole flat):
 
-    manager = DialogueManager(kb, domain, "ALICE", make_policy("ba-hdc"),
-                              DialogueConfig(belief_aware=True))
-    manager.start().text                      # "Hello! What can I do for you?"
-    manager.respond("bring me the book on my bedside table").text
-    manager.respond("ok, bring it to me").executed   # Command("bring", "BROWN_BOOK", "ALICE")
+>>> from kb import KnowledgeBase
+>>> from ontology import load_domain
+>>> kb = KnowledgeBase(load_domain("flat"))
+>>> kb.add_robot("ROBOT"); kb.add_human("ALICE")
+>>> _ = kb.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")],
+...                      "RED_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]}, step=2)
+>>> _ = kb.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")],
+...                           "RED_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")]}, step=1)
+>>> from his import DialogueConfig, make_policy
+>>> manager = DialogueManager(kb, kb.domain, "ALICE", make_policy("ba-hdc"),
+...                           DialogueConfig(belief_aware=True))
+>>> manager.start().text
+'Hello! What can I do for you?'
+>>> manager.respond("bring me the book on my bedside table").text
+'The brown book is not on the bedside table, it has been moved to the kitchen.'
+>>> manager.respond("ok, bring it to me").executed
+Command(action='bring', object='BROWN_BOOK', to='ALICE')
+>>> kb.value("ALICE", "BROWN_BOOK", "isOn")  # she accepted: told where it is
+'KITCHEN_TABLE'
 """
 
 from __future__ import annotations

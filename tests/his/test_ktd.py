@@ -37,11 +37,20 @@ def test_update_is_the_closed_form_of_the_spec() -> None:
 
 
 def test_terminal_transition_has_no_gamma_term() -> None:
-    a, b = KTDSarsa(2, KTDConfig()), KTDSarsa(2, KTDConfig())
-    a.update(one_hot(0, 2), 1.0)
-    b.observe(one_hot(0, 2), 1.0)
-    np.testing.assert_array_equal(a.mean, b.mean)
-    np.testing.assert_array_equal(a.covariance, b.covariance)
+    # the last transition of a dialogue observes r = θᵀφ(s,a): recomputed independently
+    rng = np.random.default_rng(2)
+    config = KTDConfig(prior_variance=2.0, process_noise=1e-3, observation_noise=0.5, gamma=0.9)
+    ktd = KTDSarsa(4, config)
+    ktd.update(rng.normal(size=4), rng.normal(), rng.normal(size=4))  # a non-trivial P first
+    theta, p = ktd.mean.copy(), ktd.covariance.copy() + 1e-3 * np.eye(4)
+    phi, reward = rng.normal(size=4), 3.0
+    error = ktd.update(phi, reward)  # no next action: h = φ(s,a), no −γφ(s′,a′)
+
+    p_r = phi @ p @ phi + 0.5
+    k = p @ phi / p_r
+    assert error == pytest.approx(reward - theta @ phi)
+    np.testing.assert_allclose(ktd.mean, theta + k * (reward - theta @ phi), rtol=1e-12)
+    np.testing.assert_allclose(ktd.covariance, p - p_r * np.outer(k, k), rtol=1e-10, atol=1e-12)
 
 
 def test_converges_on_a_noisy_bandit() -> None:
