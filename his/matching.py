@@ -155,7 +155,6 @@ class Matcher:
         # per partition: [robot's view, user's own view, user's effective view] (None: not
         # computed yet); one record per partition keeps a turn's look-ups few
         self._nodes: dict[Partition, list[int | None]] = {}
-        self._other_views: dict[str, dict[Partition, int]] = {}
         self._descriptions: dict[Partition, Description] = {}
         self._known_mask: int | None = None
 
@@ -300,24 +299,18 @@ class Matcher:
                 result &= ~self._atom(slot, value, ROBOT_VIEW)
         return result
 
-    def mask(self, partition: Partition, view: str = ROBOT_VIEW) -> int:
+    def mask(self, partition: Partition) -> int:
         """`candidates` as a mask (bit i: the i-th object of the sorted universe).
 
         The set is an intersection of atoms (and complements of atoms), so a partition split
         from one whose set is known costs one operation: the atom of its last split.
         """
-        if view == ROBOT_VIEW:
-            index = 0
-        elif view == self.user:
-            index = 1
-        else:
-            return self._other_mask(partition, view)
         node = self._nodes.get(partition)
         if node is None:
             node = self._nodes[partition] = [None, None, None]
-        found = node[index]
+        found = node[0]
         if found is None:
-            found = node[index] = self._fill(partition, index, view)
+            found = node[0] = self._fill(partition, 0, ROBOT_VIEW)
         return found
 
     def _fill(self, partition: Partition, index: int, view: str) -> int:
@@ -338,13 +331,6 @@ class Matcher:
             known = parent_node[index] = self._fill(parent, index, view)
         result = self._derived(partition, known, partition.lineage[-1], view)
         return self._scratch(partition, view) if result is None else result
-
-    def _other_mask(self, partition: Partition, view: str) -> int:
-        cache = self._other_views.setdefault(view, {})
-        found = cache.get(partition)
-        if found is None:
-            found = cache[partition] = self._scratch(partition, view)
-        return found
 
     def either_mask(self, partition: Partition) -> int:
         """What fits in either view (the robot's, or the user's as `user_mask` reads it)."""
@@ -379,9 +365,9 @@ class Matcher:
                     result &= ~self._atom(slot, value, view)
         return result & ~self._mask(partition.excluded(OBJECT))
 
-    def candidates(self, partition: Partition, view: str = ROBOT_VIEW) -> frozenset[str]:
-        """The objects the partition's goals are about, in one view (atom algebra)."""
-        return self.objects(self.mask(partition, view))
+    def candidates(self, partition: Partition) -> frozenset[str]:
+        """The objects the partition's goals are about, in the robot's view (atom algebra)."""
+        return self.objects(self.mask(partition))
 
     # ------------------------------------------------------------------ whole descriptions
     def description(self, partition: Partition) -> Description:

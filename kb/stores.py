@@ -269,18 +269,23 @@ def _result_rows(result: Result) -> list[Row]:
     ]
 
 
-def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
-    """The Oxigraph term of a quad's subject or graph (an IRI or a blank node)."""
-    found = _to_ox(term)
-    if isinstance(found, ox.Literal):
-        raise KnowledgeBaseError(f"a literal cannot be a subject or a graph: {term!r}")
-    return found
-
-
 def _ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
-    if not isinstance(p, URIRef):
-        raise KnowledgeBaseError(f"a predicate must be an IRI, got {p!r}")
-    return ox.Quad(_ox_resource(s), ox.NamedNode(str(p)), _to_ox(o), _ox_resource(g))
+    """The Oxigraph quad of an rdflib one (a literal only as the object)."""
+    return ox.Quad(_ox_resource(s), _ox_iri(p), _to_ox(o), _ox_resource(g))
+
+
+def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    if isinstance(term, BNode):
+        return ox.BlankNode(str(term))
+    raise KnowledgeBaseError(f"a subject or graph must be an IRI or a blank node, got {term!r}")
+
+
+def _ox_iri(term: Node) -> ox.NamedNode:
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    raise KnowledgeBaseError(f"a predicate must be an IRI, got {term!r}")
 
 
 def _ox_value(term: ox.NamedNode | ox.BlankNode | ox.Literal | None) -> str | None:

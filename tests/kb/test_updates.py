@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from kb import BeliefChange, BeliefRecord, Fact, KnowledgeBase, KnowledgeBaseError
+from kb import BeliefChange, BeliefRecord, Fact, KBConfig, KnowledgeBase, KnowledgeBaseError
 
 
 def test_functional_relation_is_replaced_not_accumulated(world: KnowledgeBase) -> None:
@@ -180,3 +181,32 @@ def test_declarations_count_what_was_declared(world: KnowledgeBase) -> None:
     world.add_individual("GREEN_MUG", "Mug", {"hasColor": "white"})
     world.add_human("CAROL")
     assert world.declarations == before + 2
+
+
+def test_the_kept_digest_equals_one_computed_from_the_stored_facts(
+    world: KnowledgeBase, tmp_path
+) -> None:
+    # a random history of writes, then the same dataset read back from a file: the digest
+    # kept incrementally per changed subject is the one recomputed from every stored fact
+    rng = np.random.default_rng(5)
+    things = ["BROWN_BOOK", "RED_BOOK", "BLUE_MUG"]
+    places = [("isOn", "KITCHEN_TABLE"), ("isOn", "BEDSIDE_TABLE"), ("isIn", "TOY_BOX"),
+              ("isIn", "KITCHEN"), ("isIn", "BEDROOM")]
+    for step in range(1, 60):
+        thing = things[int(rng.integers(len(things)))]
+        facts = [places[int(i)] for i in rng.choice(len(places), size=2, replace=False)]
+        if facts[0][0] == facts[1][0] == "isOn":
+            facts = facts[:1]
+        who = int(rng.integers(4))
+        if who == 0:
+            world.update_robot({thing: facts}, step=step)
+        elif who == 3:
+            world.withdraw("ALICE", thing, step=step)
+        else:
+            world.perceive(("ALICE", "BOB")[who - 1], {thing: facts}, step=step)
+    path = tmp_path / "history.trig"
+    world.export(path)
+    back = KnowledgeBase.import_(path, world.domain, KBConfig(store=world.store))
+    for agent in ("ROBOT", "ALICE", "BOB"):
+        assert back.revision(agent).digest == world.revision(agent).digest, agent
+    back.close()
