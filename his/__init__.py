@@ -5,8 +5,9 @@ update, summary space, policies, and language in and out from the ontology's lab
 >>> make_policy("hdc").name
 'hdc'
 
-One concept per module: the task model (``taskmodel``: slots and values from the Domain and
-the KB), partitions (``partitions``), grounding histories (``history``), matching against the
+One concept per module: what the manager needs from the knowledge base (``kb_protocol``:
+`DialogueKB`, `LanguageKB`), the task model (``taskmodel``: slots and values from the Domain
+and the KB), partitions (``partitions``), grounding histories (``history``), matching against the
 KB with its caches (``matching``), the belief and its update (``belief``), the summary space
 (``summary``), summary actions with the compatibility test and mapping (``actions``), the
 policy interface and registry (``policy``), the handcrafted rules (``handcrafted``), the

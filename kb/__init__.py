@@ -19,6 +19,10 @@ Design decisions (see each module for the why):
   non-functional relation pair up by landmark kind (the kitchen vs the bedroom: one row).
   Each subject also carries a ``bahis:spatialDigest`` of its compared facts in each graph,
   written with them, so that Oxigraph compares facts only where the digests differ.
+- The dialogue manager's d-status is one query across two graphs (`KnowledgeBase.match_views`:
+  per thing, where a description matches), and its caches are keyed by
+  `KnowledgeBase.revision` (a digest of a graph's spatial facts, kept by the write-side
+  mirror: no query), so a new dialogue on an unchanged world reads nothing.
 - Default store: Oxigraph (``KBConfig(store="oxigraph")``), 100-300x faster than rdflib's
   memory store on the full divergence query (benchmarks/bench_kb.py).
 
