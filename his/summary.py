@@ -11,11 +11,12 @@ HIS policies do not act on the full belief (partitions are open-ended) but on a 
 - ``h_status``: the grounding of the top hypothesis (``none``, ``informed``, ``grounded``,
   ``requested``; his/history.py);
 - ``d_status`` (belief-aware only, else always ``none``): ``divergent`` when the top
-  partition picks, in the user's effective view (`his.matching.Matcher.user_view`), an object
+  partition picks, in the user's effective view (`his.matching.Matcher.views`), an object
   the robot's view does not (she means something that is not where she believes),
   ``consistent`` when it does not, ``none`` when neither view has a match. That the robot
   sees more objects fitting than she knows of is no divergence: she holds no belief about
-  them.
+  them. Both views come from one query across the robot's and her graph
+  (`kb.KnowledgeBase.match_views`), which says per object where it matches.
 
 Deviations from spec/dialogue.md:
 
@@ -46,7 +47,7 @@ import numpy as np
 from his.acts import ACT_TYPES, DialogueAct
 from his.belief import BeliefState
 from his.history import H_STATUS, History
-from his.matching import Matcher
+from his.matching import Matcher, Views
 from his.partitions import Partition
 from his.taskmodel import DESTINATION, OBJECT, TASK
 
@@ -148,7 +149,7 @@ class SummaryState:
 
 
 @dataclass(frozen=True)
-class Situation:
+class BeliefAnalysis:
     """Everything the compatibility test and the mapping need about one turn's belief.
 
     Attributes:
@@ -197,35 +198,47 @@ def goals(
     belief: BeliefState, matcher: Matcher, belief_aware: bool
 ) -> list[tuple[Partition, float]]:
     """The goals, best first: each as its most believed partition and the summed belief."""
-    grouped: dict[Hashable, list] = {}
+    first: dict[Hashable, Partition] = {}  # partitions come best first: the first is the best
+    mass: dict[Hashable, float] = {}
     for partition, b in belief.partitions():
-        entry = grouped.setdefault(_goal_key(partition, matcher, belief_aware), [partition, 0.0])
-        entry[1] += b
-    return sorted(((p, b) for p, b in grouped.values()), key=lambda pb: (-pb[1], pb[0].key))
+        key = _goal_key(partition, matcher, belief_aware)
+        first.setdefault(key, partition)
+        mass[key] = mass.get(key, 0.0) + b
+    return sorted(((first[k], mass[k]) for k in first), key=lambda pb: (-pb[1], pb[0].key))
 
 
-def summarise(
+def d_status_of(views: Views) -> str:
+    """The d-status of what the top partition picks: ``divergent`` when, in the user's
+    effective view, it picks an object only her graph matches (she means something that is
+    not where she believes), ``consistent`` when it picks something and nothing of hers
+    diverges, ``none`` when it picks nothing in either view."""
+    if views.hers_only:
+        return "divergent"
+    if views.robot or views.user:
+        return "consistent"
+    return "none"
+
+
+def summarise_belief(
     belief: BeliefState, matcher: Matcher, belief_aware: bool, turn: int
-) -> tuple[SummaryState, Situation]:
-    """The summary state of a belief, and the situation behind it."""
+) -> tuple[SummaryState, BeliefAnalysis]:
+    """The summary state of a belief, and the analysis behind it."""
     ranking = goals(belief, matcher, belief_aware)
     top, b_top = ranking[0]
     second, b_second = ranking[1] if len(ranking) > 1 else (None, 0.0)
     user_act, history, _ = belief.best_hypothesis(top)
-    robot = matcher.match(top)
     user: frozenset[str] | None = None
     d_status = "none"
     divergent = None
-    candidates = robot
     if belief_aware:
-        user = matcher.user_view(top)
-        if user - robot:  # she means an object the robot does not see where she believes
-            d_status = "divergent"
-            candidates = user
-            if len(user) == 1:
-                divergent = next(iter(user))
-        elif robot or user:
-            d_status = "consistent"
+        views = matcher.views(top)
+        robot, user = views.robot, views.user
+        d_status = d_status_of(views)
+        candidates = user if d_status == "divergent" else robot
+        if d_status == "divergent" and len(user) == 1:
+            divergent = next(iter(user))
+    else:
+        robot = candidates = matcher.match(top)
     p_status = "none" if not candidates else "unique" if len(candidates) == 1 else "non-unique"
     h_status = history.status(top, OBJECT)
     state = SummaryState(
@@ -237,10 +250,10 @@ def summarise(
         d_status=d_status,
         turn=turn,
     )
-    situation = Situation(
+    analysis = BeliefAnalysis(
         top=top, b_top=b_top, second=second, b_second=b_second, user_act=user_act,
         history=history, robot=robot, user=user, candidates=tuple(sorted(candidates)),
         divergent=divergent, p_status=p_status, h_status=h_status, d_status=d_status,
         belief=belief,
     )
-    return state, situation
+    return state, analysis

@@ -14,10 +14,11 @@ bahis:MovableObject``), and matching "a book" is one triple pattern instead of a
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 
 from rdflib import OWL, RDF, RDFS, SKOS, Graph, Literal, URIRef
 
+from kb.stores import Quad
 from ontology.domain import DomainClass, Relation
 from ontology.vocabulary import BAHIS, GRAPH_STATIC
 
@@ -82,7 +83,7 @@ def super_properties(domain_graph: Graph, relation: Relation) -> tuple[URIRef, .
     return tuple(sorted(found - _MARKER_PROPERTIES))
 
 
-def static_graph_of(domain_graph: Graph) -> list[tuple[object, object, object, URIRef]]:
+def static_graph_of(domain_graph: Graph) -> list[Quad]:
     """The ontology's triples as quads of the static graph."""
     return [(s, p, o, GRAPH_STATIC) for s, p, o in domain_graph]
 
@@ -97,7 +98,3 @@ def record_seq(iri: str) -> int:
     tail = iri[len(RECORD_PREFIX) :] if iri.startswith(RECORD_PREFIX) else ""
     return int(tail) if tail.isdigit() else 0
 
-
-def attribute_pairs(values: Mapping[URIRef, Iterable[URIRef]]) -> list[tuple[URIRef, URIRef]]:
-    """Flattens ``{attribute: values}`` into ``(attribute, value)`` pairs."""
-    return [(a, v) for a, vs in values.items() for v in vs]

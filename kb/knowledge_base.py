@@ -33,7 +33,14 @@ from kb.graphs import (
     record_seq,
     super_properties,
 )
-from kb.matching import Description, resolve_description
+from kb.matching import (
+    Description,
+    MatchSide,
+    match_query,
+    match_side,
+    resolve_description,
+    views_query,
+)
 from kb.names import HUMAN, ROBOT, Individual, Names, local_name
 from kb.provenance import how_name, last_record_query, record_quads, records_query
 from kb.queries import (
@@ -44,13 +51,14 @@ from kb.queries import (
     subject_facts,
     user_prefixes,
 )
-from kb.records import BeliefChange, BeliefRecord, Fact
-from kb.stores import Backend, ClosedBackend, Quad, Row, open_store
+from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
+from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
-    BeliefState,
     FactsInput,
+    GraphMirror,
+    Pair,
     check_cause,
     check_step,
     resolve_facts,
@@ -103,10 +111,11 @@ class KnowledgeBase:
         self._lock = threading.RLock()
         self._backend: Backend = open_store(config)
         self._catalog = Catalog(domain)
-        self._state = BeliefState()
+        self._mirror = GraphMirror()
         self._subscribers: list[Callable[[BeliefChange], None]] = []
         self._seq = 0
-        self._match_cache: dict[tuple[Description, URIRef], str] = {}
+        self._declarations = 0
+        self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
@@ -140,7 +149,7 @@ class KnowledgeBase:
     def _sync(self) -> None:
         """Rebuilds the registry and the write-side mirror from the store's contents."""
         self._catalog.sync(self._backend.select)
-        self._state.load(self._backend.select(dynamic_graphs()))  # type: ignore[arg-type]
+        self._mirror.load(bound(self._backend.select(dynamic_graphs())))
         self._repair_digests()
         records = self._backend.select(last_record_query())
         self._seq = max((record_seq(r or "") for (r,) in records), default=0)
@@ -157,10 +166,10 @@ class KnowledgeBase:
         divergence plan trusts them (`kb.divergence`). One transaction, nothing when all agree.
         """
         diffs = []
-        for graph in self._state.graphs():
-            subjects = self._state.subjects(graph)
+        for graph in self._mirror.graphs():
+            subjects = self._mirror.subjects(graph)
             expected = {s: with_digest(pairs, self._compared) for s, pairs in subjects.items()}
-            diff = self._state.diff(graph, expected)
+            diff = self._mirror.diff(graph, expected)
             if diff.new:
                 diffs.append(diff)
         if diffs:
@@ -168,7 +177,7 @@ class KnowledgeBase:
                 [q for d in diffs for q in d.removed], [q for d in diffs for q in d.added]
             )
             for diff in diffs:
-                self._state.commit(diff)
+                self._mirror.commit(diff)
 
     @property
     def _names(self) -> Names:
@@ -296,6 +305,7 @@ class KnowledgeBase:
             self._backend.apply((), quads)
             before = self._names.get(entry.name)
             self._names.add(entry)
+            self._declarations += 1
             self._match_cache.clear()
             self._categories.clear()
             if before is not None and landmark_category(before.cls.kinds) != landmark_category(
@@ -320,6 +330,7 @@ class KnowledgeBase:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
             self._backend.apply((), quads)
             self._names.add(entry)
+            self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
 
@@ -401,7 +412,7 @@ class KnowledgeBase:
         """The robot tells her where ``subject`` is: its own spatial facts, as "told"."""
         with self._lock:
             entry = self._names.resolve(subject, "subject")
-            pairs = self._state.pairs(GRAPH_ROBOT, entry.iri)
+            pairs = self._mirror.pairs(GRAPH_ROBOT, entry.iri)
             facts = [
                 (self._relation_by_iri[str(p)].name, self._names.name_of(str(o)))
                 for p, o in sorted(pairs)
@@ -423,14 +434,14 @@ class KnowledgeBase:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
             graph = agent_graph(human.name)
-            current = self._state.pairs(graph, entry.iri)
+            current = self._mirror.pairs(graph, entry.iri)
             new = withdrawn(current, self._spatial, self._implied)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
         self._notify(notes)
         return bool(changed)
 
     def _update_human(
-        self, agent: str, facts: FactsInput, step: int, cause: str, how: str
+        self, agent: str, facts: FactsInput, step: int, cause: str, how: How
     ) -> list[str]:
         step = check_step(step)
         check_cause(cause)
@@ -445,8 +456,8 @@ class KnowledgeBase:
         self,
         agent: Individual,
         graph: URIRef,
-        desired: Mapping[URIRef, frozenset],
-        how: str | None,
+        desired: Mapping[URIRef, frozenset[Pair]],
+        how: How | None,
         step: int,
         cause: str,
     ) -> tuple[list[str], list[BeliefChange]]:
@@ -455,11 +466,11 @@ class KnowledgeBase:
         Each subject's digest (`kb.updates.with_digest`) is part of its desired pairs, so it
         changes exactly when the compared facts do, in the same transaction.
         """
-        state, compared = self._state, self._compared
+        mirror, compared = self._mirror, self._compared
         desired = {
-            s: with_digest(pairs, compared, state.pairs(graph, s)) for s, pairs in desired.items()
+            s: with_digest(pairs, compared, mirror.pairs(graph, s)) for s, pairs in desired.items()
         }
-        diff = state.diff(graph, desired)
+        diff = mirror.diff(graph, desired)
         if not diff.new:
             return [], []
         records: list[Quad] = []
@@ -471,7 +482,7 @@ class KnowledgeBase:
                 records += record_quads(self._seq, agent.iri, subject, how, step, cause)
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
         self._backend.apply(diff.removed, diff.added + records)
-        self._state.commit(diff)
+        self._mirror.commit(diff)
         if graph == GRAPH_ROBOT:
             self._divergence_view.touch_all(diff.changed)
         else:
@@ -539,7 +550,7 @@ class KnowledgeBase:
             if not views:
                 return result
             predicates = [r.iri for r in self._domain.relations.values()]
-            rows = self._backend.select(graph_facts([g for _, g in views], predicates))
+            rows = bound(self._backend.select(graph_facts([g for _, g in views], predicates)))
             for g, s, p, o in rows:
                 result[by_graph[g]].append(
                     Fact(self._names.name_of(s), self._relation_name(p), self._names.name_of(o))
@@ -552,7 +563,7 @@ class KnowledgeBase:
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
             predicates = [r.iri for r in self._domain.relations.values()]
-            rows = self._backend.select(subject_facts(graph, entry.iri, predicates))
+            rows = bound(self._backend.select(subject_facts(graph, entry.iri, predicates)))
             return sorted((self._relation_name(p), self._names.name_of(o)) for p, o in rows)
 
     def values(self, agent: str | None, subject: str, relation: str) -> list[str]:
@@ -578,7 +589,7 @@ class KnowledgeBase:
         with self._lock:
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
-            rows = self._backend.select(subject_facts(graph, entry.iri, [WITHDRAWN]))
+            rows = bound(self._backend.select(subject_facts(graph, entry.iri, [WITHDRAWN])))
             return sorted(self._relation_name(o) for _, o in rows)
 
     def known_subjects(self, agent: str) -> set[str]:
@@ -589,8 +600,27 @@ class KnowledgeBase:
         """
         with self._lock:
             _, graph = self._view(agent)
-            rows = self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN]))
+            rows = bound(self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN])))
             return {self._names.name_of(s) for (s,) in rows}
+
+    def revision(self, agent: str | None = None) -> Revision:
+        """Where one agent's graph (None: the robot's) stands: how many writes changed it, and
+        a digest of its spatial facts and withdrawal markers (`kb.records.Revision`).
+
+        Read from the write-side mirror, no query: a reader that keeps what it derived from a
+        graph (the dialogue manager's matches) checks it before reading the graph again, and
+        finds what it derived from an earlier state with the same digest (a world reset).
+        """
+        with self._lock:
+            _, graph = self._view(agent)
+            return self._mirror.revision(graph)
+
+    @property
+    def declarations(self) -> int:
+        """How many declarations (`add_individual`, `add_human`, `add_robot`) the knowledge base
+        received since it was opened: what a reader read of the individuals still holds while
+        this count is the same."""
+        return self._declarations
 
     def divergences(self, agent: str | None = None, fresh: bool = False) -> list[Divergence]:
         """Where a human's (or every human's) beliefs differ from the robot's facts.
@@ -613,6 +643,7 @@ class KnowledgeBase:
                 return []
             graphs = [str(agent_graph(h.name)) for h in humans]
             view = self._divergence_view
+            pairs: list[tuple[str, str]]
             if fresh:
                 full, pairs = graphs, []
             else:
@@ -688,14 +719,48 @@ class KnowledgeBase:
         """
         with self._lock:
             _, graph = self._view(agent)
-            key = (description, graph)
-            query = self._match_cache.get(key)
-            if query is None:
-                query = resolve_description(description, graph, self._domain, self._names)
-                if len(self._match_cache) >= _MATCH_CACHE_SIZE:
-                    self._match_cache.clear()
-                self._match_cache[key] = query
-            return sorted(self._names.name_of(x) for (x,) in self._backend.select(query))
+            query = self._cached_query(description, graph, None)
+            return sorted(self._names.name_of(x) or "" for (x,) in self._backend.select(query))
+
+    def match_views(self, description: Description, agent: str) -> dict[str, MatchSide]:
+        """Where ``description`` matches in the robot's view and in ``agent``'s: each thing
+        that matches in either, sorted by name, with ``"robot"``, ``"agent"`` or ``"both"``.
+
+        One SPARQL query across the two graphs (`kb.matching.views_query`): the static part
+        once, each graph's relations as an EXISTS on the candidate. What she describes and the
+        robot does not see there is ``"agent"``: the dialogue manager's d-status is read off
+        these rows. The robot's side equals `match` in its view, the agent's `match` in hers.
+
+        Raises:
+            UnknownNameError: an unknown agent, class, attribute, value, relation or landmark.
+        """
+        with self._lock:
+            _, robot = self._view(None)
+            _, graph = self._view(agent)
+            query = self._cached_query(description, graph, robot)
+            rows = self._backend.select(query)
+            name_of = self._names.name_of
+            found = {name_of(x) or "": match_side(r, a) for x, r, a in rows}
+        return dict(sorted(found.items()))
+
+    def _cached_query(
+        self, description: Description, graph: URIRef, robot: URIRef | None
+    ) -> str:
+        """The matching query in ``graph`` (`match_query`), or in it and the robot's graph at
+        once (`views_query`), built once per description: resolving names costs more than
+        the query on Oxigraph."""
+        key = (description, graph, robot)
+        query = self._match_cache.get(key)
+        if query is None:
+            resolved = resolve_description(description, self._domain, self._names)
+            if robot is None:
+                query = match_query(resolved, graph)
+            else:
+                query = views_query(resolved, robot, graph)
+            if len(self._match_cache) >= _MATCH_CACHE_SIZE:
+                self._match_cache.clear()
+            self._match_cache[key] = query
+        return query
 
     def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
         """Why and when ``agent``'s beliefs (about ``subject``, or all) changed, oldest first."""

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
-from kb import BeliefChange, BeliefRecord, Fact, KnowledgeBase, KnowledgeBaseError
+from kb import BeliefChange, BeliefRecord, Fact, KBConfig, KnowledgeBase, KnowledgeBaseError
 
 
 def test_functional_relation_is_replaced_not_accumulated(world: KnowledgeBase) -> None:
@@ -137,3 +138,75 @@ def test_malformed_updates_raise_one_line(world: KnowledgeBase, call, message: s
 def test_the_robot_is_not_a_human(world: KnowledgeBase) -> None:
     with pytest.raises(KeyError, match="unknown human 'ROBOT'"):
         world.perceive("ROBOT", {}, step=1)
+
+
+def test_a_revision_follows_the_spatial_facts_not_their_history(world: KnowledgeBase) -> None:
+    start = world.revision()
+    assert world.revision("ROBOT") == start
+    world.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
+    moved = world.revision()
+    assert moved.digest != start.digest and moved.writes == start.writes + 1
+    world.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=2)  # no change
+    assert world.revision() == moved
+    world.update_robot({"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]}, step=3)
+    back = world.revision()
+    assert back.digest == start.digest and back.writes == moved.writes + 1
+    world.update_robot({"ALICE": [("sees", "BROWN_BOOK")]}, step=4)  # not a spatial fact
+    assert world.revision().digest == start.digest
+    assert world.revision().writes == back.writes + 1
+
+
+def test_a_revision_is_per_graph_and_sees_withdrawals(world: KnowledgeBase) -> None:
+    alice, bob = world.revision("ALICE"), world.revision("BOB")
+    assert alice.digest == bob.digest  # neither believes anything yet
+    world.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=1)
+    believed = world.revision("ALICE")
+    assert believed.digest != alice.digest and world.revision("BOB") == bob
+    world.withdraw("ALICE", "BROWN_BOOK", step=2)
+    assert world.revision("ALICE").digest not in (alice.digest, believed.digest)
+
+
+def test_two_subjects_swapping_their_facts_change_the_digest(world: KnowledgeBase) -> None:
+    before = world.revision().digest
+    world.update_robot(
+        {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")],
+         "RED_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]},
+        step=1,
+    )
+    assert world.revision().digest != before
+
+
+def test_declarations_count_what_was_declared(world: KnowledgeBase) -> None:
+    before = world.declarations
+    world.add_individual("GREEN_MUG", "Mug", {"hasColor": "white"})
+    world.add_human("CAROL")
+    assert world.declarations == before + 2
+
+
+def test_the_kept_digest_equals_one_computed_from_the_stored_facts(
+    world: KnowledgeBase, tmp_path
+) -> None:
+    # a random history of writes, then the same dataset read back from a file: the digest
+    # kept incrementally per changed subject is the one recomputed from every stored fact
+    rng = np.random.default_rng(5)
+    things = ["BROWN_BOOK", "RED_BOOK", "BLUE_MUG"]
+    places = [("isOn", "KITCHEN_TABLE"), ("isOn", "BEDSIDE_TABLE"), ("isIn", "TOY_BOX"),
+              ("isIn", "KITCHEN"), ("isIn", "BEDROOM")]
+    for step in range(1, 60):
+        thing = things[int(rng.integers(len(things)))]
+        facts = [places[int(i)] for i in rng.choice(len(places), size=2, replace=False)]
+        if facts[0][0] == facts[1][0] == "isOn":
+            facts = facts[:1]
+        who = int(rng.integers(4))
+        if who == 0:
+            world.update_robot({thing: facts}, step=step)
+        elif who == 3:
+            world.withdraw("ALICE", thing, step=step)
+        else:
+            world.perceive(("ALICE", "BOB")[who - 1], {thing: facts}, step=step)
+    path = tmp_path / "history.trig"
+    world.export(path)
+    back = KnowledgeBase.import_(path, world.domain, KBConfig(store=world.store))
+    for agent in ("ROBOT", "ALICE", "BOB"):
+        assert back.revision(agent).digest == world.revision(agent).digest, agent
+    back.close()
