@@ -91,6 +91,10 @@ known: [look, looks, took, cook, hook, nook, rook, call, fall, hall, tall, wall,
         lie, pie, tie, die, see, bee, fee, tee, wee, sea, tea, pea, yet, wet, pet, jet,
         vet, bet, "yes", "no", "on", "off"]
 
+# Said in place of the article before a noun ("my bedside table", "a book"); the parser reads
+# them as fillers, the speech recogniser's language model learns them where the article stands.
+determiners: [a, my, your, our]
+
 # Sentence templates of the generator. {object} etc. are noun phrases built from the
 # ontology's labels ("the brown book", "the table in the kitchen"); {verb} is a task label.
 templates:

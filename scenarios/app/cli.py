@@ -112,10 +112,21 @@ def cmd_render(args: argparse.Namespace) -> int:
 def cmd_chat(args: argparse.Namespace) -> int:
     from scenarios.app.chat import make_manager, run_chat
 
+    speech = None
+    if args.speech_in or args.mic or args.speak or args.speak_to:
+        from scenarios.app.speech.options import ChatSpeech
+
+        # checked before the world is built: a missing tool or device fails at once
+        speech = ChatSpeech.from_options(speech_in=args.speech_in or (), mic=args.mic,
+                                         speak=args.speak, speak_to=args.speak_to,
+                                         voice=args.voice)
     situation = _situation(args)
     manager = make_manager(situation, args.policy, args.user, args.policy_file)
-    interactive = sys.stdin.isatty() and not args.json
-    run_chat(manager, sys.stdin, sys.stdout, as_json=args.json, interactive=interactive)
+    spoken = speech.user_turns(manager) if speech else None
+    interactive = sys.stdin.isatty() and not args.json and spoken is None
+    run_chat(manager, spoken if spoken is not None else sys.stdin, sys.stdout,
+             as_json=args.json, interactive=interactive,
+             voice=speech.voice if speech else None)
     return 0
 
 
@@ -234,6 +245,17 @@ def _parser() -> argparse.ArgumentParser:
                       help="hdc, ba-hdc, learnt or ba-learnt (default: ba-hdc)")
     chat.add_argument("--user", help="the human who talks (default: the first one)")
     chat.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt")
+    chat.add_argument("--speech-in", action="append", metavar="FILE.wav|DIR",
+                      help="the user's turns as recordings, one utterance per file, in order "
+                      "(repeatable; a directory gives its .wav files in name order)")
+    chat.add_argument("--mic", action="store_true",
+                      help="the user speaks into the input device (one turn per utterance)")
+    chat.add_argument("--speak", action="store_true",
+                      help="say the robot's turns on the output device (espeak-ng)")
+    chat.add_argument("--speak-to", metavar="DIR",
+                      help="write the robot's turns as DIR/turn-NN.wav (espeak-ng)")
+    chat.add_argument("--voice", default="en-us", help="espeak-ng voice of the robot "
+                      "(default en-us)")
 
     simulate = command("simulate", cmd_simulate, "simulated dialogues with metrics")
     simulate.add_argument("--policy", required=True,
