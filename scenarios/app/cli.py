@@ -140,9 +140,18 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         factory = policy_factory(args.scenario, args.policy, args.policy_file, args.seed,
                                  progress=not args.json)
+    config = None
+    if args.error_model == "asr":
+        from scenarios.simulation.channel import ChannelConfig
+        from scenarios.simulation.runner import SimulationConfig
+
+        config = SimulationConfig(channel=ChannelConfig(
+            error_model=args.error_model, error_model_file=args.error_model_file,
+            asr_condition=args.asr_condition))
     result = run_simulation(args.scenario, args.policy, args.dialogues, fb_ratio=args.fb_ratio,
                             error_rate=args.error_rate, seed=args.seed, workers=args.workers,
-                            policy_factory=factory, log_path=args.log, progress=not args.json)
+                            policy_factory=factory, log_path=args.log, progress=not args.json,
+                            config=config)
     if args.json:
         _print_json(result.as_json())
     else:
@@ -270,6 +279,15 @@ def _parser() -> argparse.ArgumentParser:
                           help="worker processes (default: up to 2)")
     simulate.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt")
     simulate.add_argument("--log", help="write every dialogue as a JSON line to this file")
+    simulate.add_argument("--error-model", choices=["uniform", "asr"], default="uniform",
+                          help="speech confusions at --error-rate (uniform, the default) or "
+                          "as measured on bahis's recogniser (asr; --error-rate then only sets "
+                          "the pointing noise)")
+    simulate.add_argument("--error-model-file", metavar="FILE",
+                          help="the asr error model (default: the one shipped with bahis)")
+    simulate.add_argument("--asr-condition", default="all",
+                          help="the asr model's noise condition: clean, snr20, snr10 or all "
+                          "(pooled, the default)")
 
     train = command("train", cmd_train, "learn a policy online from scratch (KTD-SARSA)")
     train.add_argument("--policy", required=True, choices=["learnt", "ba-learnt"])

@@ -82,7 +82,11 @@ class EvaluationConfig:
         fb_ratio: the share of false-belief test tasks.
         error_rate: the semantic error rate of the main table.
         error_rates: the rates of the error-rate table (the main rate reuses the main runs).
-        sweep_dialogues: test dialogues per configuration at each other error rate.
+        sweep_dialogues: test dialogues per configuration at each other error rate, and in
+            each condition of the asr channel.
+        asr_conditions: the measured noise conditions of the ``asr`` error model tested beside
+            the uniform rates (rows of the error-rate table; empty: none).
+        error_model_file: the asr error model (None: the one shipped with bahis).
         curve_dialogues: how long the learning curves train (≥ the protocol's 60).
         curve_points: the training dialogue counts tested on the curves (None: derived by
             `default_curve_points`).
@@ -104,6 +108,8 @@ class EvaluationConfig:
     error_rate: float = 0.15
     error_rates: tuple[float, ...] = (0.0, 0.15, 0.3, 0.45)
     sweep_dialogues: int = 120
+    asr_conditions: tuple[str, ...] = ("clean", "snr20", "snr10")
+    error_model_file: str | None = None
     curve_dialogues: int = 150
     curve_points: tuple[int, ...] | None = None
     curve_test_dialogues: int = 24
@@ -134,6 +140,8 @@ class EvaluationConfig:
             raise EvaluationError(
                 f"curve-dialogues must be an integer >= {self.protocol_length} (the protocol), "
                 f"got {self.curve_dialogues!r}")
+        if not all(isinstance(c, str) for c in self.asr_conditions):
+            raise EvaluationError(f"asr conditions must be names, got {self.asr_conditions!r}")
         if not isinstance(self.control, bool):
             raise EvaluationError(f"control must be True or False, got {self.control!r}")
         points = self.points
@@ -213,6 +221,7 @@ class EvaluationResult:
         main: configuration -> seed -> outcomes of the main table's test dialogues (the
             control's too, when run; `names` leaves it out of the study's tables).
         sweep: (configuration, error rate) -> seed -> outcomes (other rates than the main one).
+        asr: asr condition -> configuration -> seed -> outcomes through the measured channel.
         curves: learnt configuration -> seed -> training dialogues -> outcomes of the curve's
             test dialogues.
         training: learnt configuration -> seed -> the training run (rewards, snapshots).
@@ -226,6 +235,7 @@ class EvaluationResult:
     curves: dict[str, dict[int, dict[int, list[Outcome]]]]
     training: dict[str, dict[int, TrainingResult]]
     elapsed_s: float = 0.0
+    asr: dict[str, dict[str, dict[int, list[Outcome]]]] = field(default_factory=dict)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -246,6 +256,11 @@ class EvaluationResult:
     def metrics(self, config: str, error_rate: float | None = None) -> dict[str, KindMetrics]:
         """CLASSIC, FB and ALL metrics pooled over seeds and test dialogues."""
         return summarise(self.outcomes(config, error_rate))
+
+    def asr_metrics(self, config: str, condition: str) -> dict[str, KindMetrics]:
+        """CLASSIC, FB and ALL metrics through the asr channel of one noise condition."""
+        runs = self.asr[condition][config]
+        return summarise([o for seed in sorted(runs) for o in runs[seed]])
 
     def seed_estimate(self, config: str, kind: str = "all", metric: str = "avg_reward",
                       error_rate: float | None = None) -> Estimate:

@@ -380,13 +380,35 @@ def _table(metrics: Mapping[str, object]) -> dict[str, object]:
     return {kind: metrics[kind].as_table() for kind in KINDS}  # type: ignore[attr-defined]
 
 
+def asr_error_rates(result: EvaluationResult) -> dict[str, float]:
+    """The measured semantic error rate of each asr condition the evaluation tested."""
+    if not result.asr:
+        return {}
+    from scenarios.simulation.asr_model import load_asr_model
+
+    model = load_asr_model(result.config.error_model_file)
+    return {c: model.condition(c).error_rate for c in result.asr}
+
+
+def asr_data(result: EvaluationResult) -> dict[str, object]:
+    """The ``asr_channel`` object of the JSON: per condition, the measured error rate and the
+    table of every configuration through that channel."""
+    rates = asr_error_rates(result)
+    return {"file": result.config.error_model_file or "bundled",
+            "conditions": {c: {"measured_error_rate": round(rates[c], 4),
+                               "table": {n: _table(result.asr_metrics(n, c))
+                                         for n in result.names if n in result.asr[c]}}
+                           for c in result.asr}}
+
+
 def document(result: EvaluationResult) -> dict[str, object]:
     """The ``evaluate --json`` document: ``{"configs": {"HDC": {"classic": {"avg_reward":
     [mean, lo, hi], "length": [...], "success_rate": [...]}, "fb": ..., "all": ...}, ...},
     "bounds": {"ORACLE": ..., "RANDOM": ...}, "study": ..., "seed_means": ...,
     "error_rates": ..., "learning_curves": ..., "findings": [...], "acceptance": [...],
     "control": {"config": "LEARNT-FB", "table": ..., "paired_avg_reward": ...} or None,
-    "protocol": ..., "elapsed_s": ...}``."""
+    "protocol": ..., "elapsed_s": ...}``, and ``"asr_channel"`` (`asr_data`) when the
+    measured speech channel was tested."""
     configs = {n: _table(result.metrics(n)) for n in CONFIGS if n in result.main}
     bounds = {n: _table(result.metrics(n)) for n in BOUNDS if n in result.main}
     study_count = {name: {kind: round(study_count_reward(result, name, kind), 4)
@@ -414,6 +436,7 @@ def document(result: EvaluationResult) -> dict[str, object]:
         }
     levels = {n: round(result.curve_level(n), 4) for n in ("HDC", "BA-HDC", "ORACLE")
               if n in result.main}
+    extra = {"asr_channel": asr_data(result)} if result.asr else {}
     return {
         "configs": configs,
         "bounds": bounds,
@@ -435,6 +458,7 @@ def document(result: EvaluationResult) -> dict[str, object]:
                   "execute included); avg_reward_study_count leaves two turns uncharged as "
                   "the study did",
         "elapsed_s": round(result.elapsed_s, 2),
+        **extra,
     }
 
 
@@ -446,6 +470,8 @@ __all__ = [
     "STUDY_REWARD",
     "Finding",
     "acceptance",
+    "asr_data",
+    "asr_error_rates",
     "control_data",
     "curve_checks",
     "document",

@@ -283,7 +283,7 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
             else:
                 self._gave_up = self._gave_up or said.gave_up
                 error_rate = profile.channel_error_rate(self.config.simulation.error_rate)
-                channel = self.world.runner.channel(error_rate)
+                channel = self.world.runner.channel(error_rate, self.config.simulation.channel)
                 observation = channel.observe(said, self._rngs["channel"])
                 top = observation.nbest[0]
                 heard = "" if top.act == said.meant else \

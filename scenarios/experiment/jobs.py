@@ -44,6 +44,7 @@ from scenarios.experiment.training import FrozenPolicy, TrainingResult, train
 from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
 from scenarios.simulation.bounds import bound_policy
+from scenarios.simulation.channel import ChannelConfig
 from scenarios.simulation.metrics import Outcome
 from scenarios.simulation.profiles import TEST_PROFILES
 from scenarios.simulation.runner import SimulationConfig, long_lived_heap
@@ -61,17 +62,19 @@ class _TrainJob:
 
 @dataclass(frozen=True)
 class _TestJob:
-    purpose: str  # "main", "sweep" or "curve"
+    purpose: str  # "main", "sweep", "asr" or "curve"
     config: str
     seed: int
     error_rate: float
     dialogues: int
     point: int | None = None  # training dialogues behind the weights (learnt configs)
     weights: np.ndarray | None = field(default=None, compare=False, repr=False)
+    condition: str | None = None  # the asr channel's noise condition ("asr" jobs)
 
     @property
     def key(self) -> tuple[object, ...]:
-        return (self.purpose, self.config, self.seed, self.error_rate, self.point)
+        key = (self.purpose, self.config, self.seed, self.error_rate, self.point)
+        return key if self.condition is None else (*key, self.condition)
 
 
 class Bench:
@@ -89,14 +92,19 @@ class Bench:
         self.config = config
         self.policy_dir = policy_dir
         self.world = SimulatedWorld(scenario)
-        self._envs: dict[tuple[bool, float, bool], DialogueEnv] = {}
+        self._envs: dict[tuple[bool, float, bool, str | None], DialogueEnv] = {}
 
-    def env(self, aware: bool, error_rate: float, render: bool = False) -> DialogueEnv:
-        """The test environment of a manager kind at an error rate (cached)."""
-        key = (aware, error_rate, render)
+    def env(self, aware: bool, error_rate: float, render: bool = False,
+            condition: str | None = None) -> DialogueEnv:
+        """The test environment of a manager kind at an error rate, or through the asr
+        channel of a noise condition (cached)."""
+        key = (aware, error_rate, render, condition)
         if key not in self._envs:
+            channel = ChannelConfig() if condition is None else ChannelConfig(
+                error_model="asr", asr_condition=condition,
+                error_model_file=self.config.error_model_file)
             simulation = SimulationConfig(fb_ratio=self.config.fb_ratio, error_rate=error_rate,
-                                          profiles=TEST_PROFILES)
+                                          profiles=TEST_PROFILES, channel=channel)
             self._envs[key] = DialogueEnv(self.scenario, DialogueEnvConfig(aware, simulation),
                                           render_mode="ansi" if render else None,
                                           world=self.world)
@@ -140,7 +148,7 @@ class Bench:
     def test(self, job: _TestJob) -> list[Outcome]:
         """Test one configuration on the first ``dialogues`` test dialogues of a seed."""
         policy = self.policy(job.config, job.weights)
-        env = self.env(BELIEF_AWARE[job.config], job.error_rate)
+        env = self.env(BELIEF_AWARE[job.config], job.error_rate, condition=job.condition)
         seed = self.config.test_seed(job.seed)
         return [play(env, policy, seed=seed, index=i) for i in range(job.dialogues)]
 
@@ -178,6 +186,7 @@ def _jobs_before_training(config: EvaluationConfig) -> list[_TrainJob | _TestJob
         for seed in config.seed_list:
             jobs.append(_TestJob("main", name, seed, config.error_rate, config.per_seed))
             jobs += _sweep_jobs(config, name, seed, None)
+            jobs += _asr_jobs(config, name, seed, None)
     return jobs
 
 
@@ -190,6 +199,15 @@ def _sweep_jobs(config: EvaluationConfig, name: str, seed: int,
             for rate in config.error_rates if not math.isclose(rate, config.error_rate)]
 
 
+def _asr_jobs(config: EvaluationConfig, name: str, seed: int,
+              weights: np.ndarray | None) -> list[_TestJob]:
+    if not config.sweep_per_seed:
+        return []
+    return [_TestJob("asr", name, seed, config.error_rate, config.sweep_per_seed,
+                     config.protocol_length if weights is not None else None, weights, condition)
+            for condition in config.asr_conditions]
+
+
 def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
                          result: TrainingResult) -> list[_TestJob]:
     protocol = config.protocol_length
@@ -198,6 +216,7 @@ def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
     if name == CONTROL:  # the control is only compared on the main table's dialogues
         return jobs
     jobs += _sweep_jobs(config, name, seed, weights)
+    jobs += _asr_jobs(config, name, seed, weights)
     size = min(config.curve_test_dialogues, config.per_seed)
     if size:
         jobs += [_TestJob("curve", name, seed, config.error_rate, size, p, result.snapshots[p])
@@ -214,7 +233,7 @@ def _cost(job: _TrainJob | _TestJob, config: EvaluationConfig) -> int:
 def total_cost(config: EvaluationConfig) -> int:
     fixed = len(CONFIGS) + len(BOUNDS) - len(LEARNT_CONFIGS)
     others = sum(1 for r in config.error_rates if not math.isclose(r, config.error_rate))
-    per_config = config.per_seed + others * config.sweep_per_seed
+    per_config = config.per_seed + (others + len(config.asr_conditions)) * config.sweep_per_seed
     curve = min(config.curve_test_dialogues, config.per_seed) * (len(config.points) - 1)
     learnt = config.curve_dialogues + per_config + curve
     control = config.protocol_length + config.per_seed if config.control else 0
@@ -266,6 +285,7 @@ def assemble(reference: str, config: EvaluationConfig,
               results: Mapping[tuple[object, ...], object], elapsed: float) -> EvaluationResult:
     main: dict[str, dict[int, list[Outcome]]] = {}
     sweep: dict[tuple[str, float], dict[int, list[Outcome]]] = {}
+    asr: dict[str, dict[str, dict[int, list[Outcome]]]] = {}
     curves: dict[str, dict[int, dict[int, list[Outcome]]]] = {}
     training: dict[str, dict[int, TrainingResult]] = {}
     for key in sorted(results, key=repr):
@@ -277,6 +297,8 @@ def assemble(reference: str, config: EvaluationConfig,
             main.setdefault(name, {})[seed] = value  # type: ignore[assignment]
         elif purpose == "sweep":
             sweep.setdefault((name, float(key[3])), {})[seed] = value  # type: ignore[arg-type]
+        elif purpose == "asr":
+            asr.setdefault(str(key[5]), {}).setdefault(name, {})[seed] = value  # type: ignore[assignment]
         else:
             curves.setdefault(name, {}).setdefault(seed, {})[int(key[4])] = value  # type: ignore[call-overload]
     size = min(config.curve_test_dialogues, config.per_seed)
@@ -286,7 +308,10 @@ def assemble(reference: str, config: EvaluationConfig,
                 o for o in outcomes if o.index < size]
     ordered = {n: dict(sorted(main[n].items())) for n in (*CONFIGS, *BOUNDS, CONTROL)
                if n in main}
-    return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed)
+    ordered_asr = {c: {n: dict(sorted(asr[c][n].items())) for n in (*CONFIGS, *BOUNDS)
+                       if n in asr[c]} for c in config.asr_conditions if c in asr}
+    return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed,
+                            ordered_asr)
 
 
 __all__ = ["Bench", "assemble", "run_jobs", "total_cost"]

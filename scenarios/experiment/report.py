@@ -24,6 +24,7 @@ from scenarios.experiment.findings import (
     STUDY,
     Finding,
     acceptance,
+    asr_error_rates,
     document,
     end_shares,
     findings,
@@ -190,16 +191,25 @@ def _finding_md(number: str, f: Finding) -> str:
 
 def _rates_table(result: EvaluationResult) -> str:
     rows = []
+
+    def row(label: str, m: dict) -> list[str]:
+        return [label, name, _num(m["classic"].avg_reward.mean), _num(m["fb"].avg_reward.mean),
+                _ci(m["all"].avg_reward), _num(m["all"].length.mean),
+                _num(m["all"].success_rate.mean), str(m["all"].dialogues)]
+
     for rate in result.config.error_rates:
         for name in result.names:
             try:
                 m = result.metrics(name, rate)
             except KeyError:
                 continue
-            rows.append([f"{rate:g}", name, _num(m["classic"].avg_reward.mean),
-                         _num(m["fb"].avg_reward.mean), _ci(m["all"].avg_reward),
-                         _num(m["all"].length.mean), _num(m["all"].success_rate.mean),
-                         str(m["all"].dialogues)])
+            rows.append(row(f"{rate:g}", m))
+    rates = asr_error_rates(result)
+    for condition in result.asr:
+        for name in result.names:
+            if name in result.asr[condition]:
+                rows.append(row(f"asr {condition} (measured {rates[condition]:.2f})",
+                                result.asr_metrics(name, condition)))
     return _md_table(["error rate", "config", "CLASSIC Avg.R", "FB Avg.R", "ALL Avg.R [CI]",
                       "ALL Length", "ALL SuccR", "dialogues"], rows)
 
@@ -318,7 +328,10 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
         parts += ["## Across semantic error rates", "",
                   f"The same policies tested at each rate ({c.sweep_per_seed * c.seeds} test "
                   f"dialogues per configuration; the main rate {c.error_rate:g} reuses the "
-                  "main runs).", "", _rates_table(result), ""]
+                  "main runs). Rows marked asr go through the channel measured on bahis's own "
+                  "recogniser (the asr error model of each noise condition, its measured "
+                  "semantic error rate in brackets) instead of the uniform one.", "",
+                  _rates_table(result), ""]
     if result.curves:
         parts += ["## Learning curves", "",
                   f"Greedy test Avg.R after n training dialogues, on the first "

@@ -17,7 +17,9 @@ tested on the same dialogues, so that finding 3's reason can tell what LEARNT's 
 cost it from what a summary state without d-status allows (``control=False`` leaves it out).
 
 Beyond the study: the same table across semantic error rates (``error_rates``; the policies
-trained once, tested at each rate), and learning curves: the learnt policies are trained on to
+trained once, tested at each rate) and through the measured speech channel (``asr_conditions``:
+the ``asr`` error model of each noise condition, `scenarios.simulation.asr_model`), and learning
+curves: the learnt policies are trained on to
 ``curve_dialogues`` (after the protocol's 60, both see the test mix of 30% false-belief tasks)
 and their weights at ``curve_points`` are tested greedily on the first
 ``curve_test_dialogues`` test dialogues of each seed, with HDC, BA-HDC and the oracle on the
@@ -93,6 +95,12 @@ def evaluate(
     if error_rates is not None:
         changes["error_rates"] = tuple(float(r) for r in error_rates)
     config = replace(config, **changes) if changes else config
+    if config.asr_conditions and config.sweep_dialogues:  # a bad model file fails here, at once
+        from scenarios.simulation.asr_model import load_asr_model
+
+        model = load_asr_model(config.error_model_file)
+        for condition in config.asr_conditions:
+            model.condition(condition)
     out = Path(out_dir) if out_dir is not None else None
     policy_dir = None
     if out is not None:
@@ -119,7 +127,7 @@ def quick_config(seconds_budget: float = 90.0, workers: int = 2) -> EvaluationCo
     scale = min(1.0, seconds_budget / 90.0)
     per_seed = max(12, int(round(80 * scale / 6)) * 6)  # whole rounds of the six profiles
     return EvaluationConfig(seeds=3, test_dialogues=3 * per_seed, error_rates=(),
-                            sweep_dialogues=0, curve_dialogues=60,
+                            sweep_dialogues=0, asr_conditions=(), curve_dialogues=60,
                             curve_points=(0, 20, 40, 60),
                             curve_test_dialogues=max(6, per_seed * 3 // 8), workers=workers)
 

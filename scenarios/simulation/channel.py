@@ -21,6 +21,11 @@ hypotheses as the item the user's gesture stands for (``object=X``, or the locat
 landmark), with some belief left on the neighbours of the observed target when ``e > 0``, as
 the parser's own gesture fusion does for typed input.
 
+With ``error_model="asr"`` the speech confusions are not uniform but drawn from a model measured
+on bahis's own recogniser (`scenarios.simulation.asr_model`, `scenarios.simulation.asr_channel`):
+the error rate, the kinds of confusion, the value confusions, N-best shapes and confidences are
+the corpus's, of one noise condition, and ``error_rate`` only sets the pointing noise.
+
 Every draw comes from the generator handed in, so a channel is reproducible.
 """
 
@@ -33,13 +38,17 @@ import numpy as np
 
 from his.acts import DialogueAct, Item, NBest
 from his.taskmodel import OBJECT, TaskModel
-from ontology.errors import BahisError
+from ontology.errors import BahisError, UnknownNameError
+from scenarios.simulation.asr_channel import MeasuredConfusions
+from scenarios.simulation.asr_model import load_asr_model
 from scenarios.simulation.user import UserTurn
 
 ITEM_TYPES = ("inform", "affirm", "negate", "deny")
 """Act types a recogniser confuses an act that carries items with."""
 BARE_TYPES = ("affirm", "negate", "null")
 """Act types a recogniser confuses an act without items with."""
+ERROR_MODELS = ("uniform", "asr")
+"""How speech confusions are drawn: at a chosen rate, or as measured on real recognition."""
 
 
 class ChannelError(BahisError, ValueError):
@@ -60,6 +69,10 @@ class ChannelConfig:
         pointing_error_rate: P(the gesture is seen on a neighbour); None: ``error_rate``.
         gesture_doubt: with ``e > 0``, the share of a hypothesis's confidence moved from the
             observed gesture target to its neighbours.
+        error_model: ``"uniform"`` (confusions at ``error_rate``) or ``"asr"`` (measured).
+        error_model_file: the asr model's file; None: the one shipped with bahis.
+        asr_condition: which measured noise condition (``clean``, ``snr20``, ``snr10``, or
+            ``all`` pooled).
     """
 
     error_rate: float = 0.15
@@ -69,6 +82,9 @@ class ChannelConfig:
     concentration: float = 1.0
     pointing_error_rate: float | None = None
     gesture_doubt: float = 0.2
+    error_model: str = "uniform"
+    error_model_file: str | None = None
+    asr_condition: str = "all"
 
     def __post_init__(self) -> None:
         probabilities = {"error_rate": self.error_rate, "keep_true": self.keep_true,
@@ -86,6 +102,8 @@ class ChannelConfig:
                                f"got {self.confusion_weights!r}")
         if not self.concentration > 0:
             raise ChannelError(f"ChannelConfig.concentration must be > 0, got {self.concentration}")
+        if self.error_model not in ERROR_MODELS:
+            raise UnknownNameError("error model", str(self.error_model), ERROR_MODELS)
 
     @property
     def pointing_rate(self) -> float:
@@ -115,6 +133,9 @@ class Channel:
         model: the dialogue manager's task model (slots and their values).
         kb: the knowledge base (the robot's neighbour facts, for gesture noise).
         config: the noise parameters.
+
+    Raises:
+        AsrModelError: the asr error model's file is missing or corrupt.
     """
 
     def __init__(self, model: TaskModel, kb: object, config: ChannelConfig | None = None) -> None:
@@ -128,6 +149,11 @@ class Channel:
         weights = np.array(self.config.confusion_weights, dtype=float)
         self._weights = weights / weights.sum()
         self._neighbours: dict[str, tuple[str, ...]] = {}
+        self._measured: MeasuredConfusions | None = None
+        if self.config.error_model == "asr":
+            measured = load_asr_model(self.config.error_model_file)
+            self._measured = MeasuredConfusions(measured.condition(self.config.asr_condition),
+                                                self)
 
     def neighbours(self, thing: str) -> tuple[str, ...]:
         """What the robot sees next to a thing (cached per channel: call `forget` when the
@@ -164,6 +190,8 @@ class Channel:
 
     def speech(self, act: DialogueAct, rng: np.random.Generator) -> list[tuple[DialogueAct, float]]:
         """Hypotheses ``(act, confidence)`` of the recognised words, best first."""
+        if self._measured is not None:
+            return self._measured.speech(act, rng)
         c = self.config
         if c.error_rate <= 0.0:
             return [(act, 1.0)]
@@ -190,6 +218,13 @@ class Channel:
         """One confusion of an act (type, slot or value), None when none applies."""
         valued = [i for i in act.items if i.value is not None and i.slot in self._kinds]
         kind = int(rng.choice(3, p=self._weights)) if valued else 0
+        return self.apply_confusion(act, kind, rng)
+
+    def apply_confusion(self, act: DialogueAct, kind: int, rng: np.random.Generator
+                        ) -> DialogueAct | None:
+        """Change one thing of an act: 0 its type, 1 a slot, 2 a value (a slot or value change
+        that does not apply falls through to the next kind); None when nothing applies."""
+        valued = [i for i in act.items if i.value is not None and i.slot in self._kinds]
         if kind == 1:
             changed = self._other_slot(valued, rng)
             if changed is not None:
@@ -211,7 +246,7 @@ class Channel:
         order = rng.permutation(len(valued))
         for k in order:
             item = valued[int(k)]
-            values = self._values(item.slot)
+            values = self.slot_values(item.slot)
             options = [v for v in values if v != item.value]
             if options:
                 value = options[int(rng.integers(len(options)))]
@@ -235,12 +270,13 @@ class Channel:
                 continue
             if kind == "relation" and item.value is not None and target.accepts(item.value):
                 return item, Item(slot, item.value, item.negated)
-            values = self._values(slot)
+            values = self.slot_values(slot)
             if values:
                 return item, Item(slot, values[int(rng.integers(len(values)))], item.negated)
         return None
 
-    def _values(self, slot: str) -> tuple[str, ...]:
+    def slot_values(self, slot: str) -> tuple[str, ...]:
+        """The values a slot takes in the task model (the objects for ``object``)."""
         if slot == OBJECT:
             return self.model.objects
         found = self.model.slot(slot)
@@ -264,4 +300,5 @@ def _replace(act: DialogueAct, old: Item, new: Item) -> DialogueAct:
     return DialogueAct(act.type, tuple(new if i == old else i for i in act.items))
 
 
-__all__ = ["BARE_TYPES", "ITEM_TYPES", "Channel", "ChannelConfig", "ChannelError", "Observation"]
+__all__ = ["BARE_TYPES", "ERROR_MODELS", "ITEM_TYPES", "Channel", "ChannelConfig", "ChannelError",
+           "Observation"]

@@ -51,6 +51,7 @@ from his.taskmodel import TaskModel
 from ontology.errors import BahisError
 from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
+from scenarios.simulation.asr_model import load_asr_model
 from scenarios.simulation.bounds import begin_dialogue, bound_policy
 from scenarios.simulation.channel import Channel, ChannelConfig
 from scenarios.simulation.metrics import KindMetrics, Outcome, RewardConfig, ends, summarise
@@ -224,7 +225,7 @@ class DialogueRunner:
         self.generator = Generator(kb.domain, kb, lexicon=lexicon)
         self.sampler = TaskSampler(situation, replace(config.tasks, fb_ratio=config.fb_ratio))
         self.snapshot = WorldSnapshot(situation)
-        self._channels: dict[float, Channel] = {}
+        self._channels: dict[tuple[float, ChannelConfig], Channel] = {}
         self._managers: dict[str, DialogueManager] = {}
         self._realisers: dict[str, UserRealiser] = {}
         dialogue = config.dialogue or DialogueConfig(belief_aware=self.policy.belief_aware)
@@ -233,12 +234,14 @@ class DialogueRunner:
         self.dialogue_config = dialogue
 
     # ------------------------------------------------------------------ components
-    def channel(self, error_rate: float) -> Channel:
-        """The channel at one error rate (cached)."""
-        if error_rate not in self._channels:
-            self._channels[error_rate] = Channel(
-                self.model, self.kb, replace(self.config.channel, error_rate=error_rate))
-        return self._channels[error_rate]
+    def channel(self, error_rate: float, config: ChannelConfig | None = None) -> Channel:
+        """The channel at one error rate (cached), with the run's channel config or another
+        (an environment's own error model)."""
+        key = (error_rate, config or self.config.channel)
+        if key not in self._channels:
+            self._channels[key] = Channel(self.model, self.kb,
+                                          replace(key[1], error_rate=error_rate))
+        return self._channels[key]
 
     def manager(self, user: str) -> DialogueManager:
         """The dialogue manager of one user (built once, restarted per dialogue)."""
@@ -434,6 +437,11 @@ class SimulationResult:
             "by_task": {"classic": self.metrics["classic"].as_json(),
                         "fb": self.metrics["fb"].as_json()},
         }
+        if self.config.channel.error_model != "uniform":
+            channel = self.config.channel
+            document["error_model"] = {"model": channel.error_model,
+                                       "condition": channel.asr_condition,
+                                       "file": channel.error_model_file or "bundled"}
         if extended:
             document["ci"] = overall.as_json()["ci"]
             document["seed"] = self.seed
@@ -488,6 +496,8 @@ def run_simulation(
     if not isinstance(workers, int) or workers < 1:
         raise SimulationError(f"workers must be a positive integer, got {workers!r}")
     config = replace(config or SimulationConfig(), fb_ratio=fb_ratio, error_rate=error_rate)
+    if config.channel.error_model == "asr":  # a bad file is one line here, not in a worker
+        load_asr_model(config.channel.error_model_file).condition(config.channel.asr_condition)
     spec = RunnerSpec(_scenario_ref(scenario) if workers > 1 else scenario, policy_name,
                       config, seed, policy_factory, log=log_path is not None)
     start = time.perf_counter()
