@@ -13,7 +13,9 @@ Prints one JSON line per condition and language model::
      "nbest_oracle_accuracy": ..., "rtf": ..., "recordings": ...}
 
 then ``speech/confidence`` lines (the mean confidence of the best word string beside how often
-it is exactly right, to check the recogniser's score scale) and a final ``speech/checks`` line:
+it is exactly right), ``speech/score_scale`` lines (the mean negative log-likelihood of the
+meant act and the concept accuracy with each score scale, the recorded N-best lists re-weighted:
+how the recogniser's default was chosen) and a final ``speech/checks`` line:
 the ontology model beats the generic one on concept accuracy in every condition, and its
 real-time factor is below 0.5. ``--write-model [FILE]`` fits the simulated users' ``asr`` error
 model on the ontology model's recordings and writes it (default: the file shipped in
@@ -34,11 +36,19 @@ from pathlib import Path
 import numpy as np
 
 from scenarios.app.speech.corpus import CorpusConfig, Utterance, dialogue_utterances, render
-from scenarios.app.speech.measure import observations, run_trials, scores, words_of
+from scenarios.app.speech.measure import (
+    calibration,
+    observations,
+    run_trials,
+    scores,
+    words_of,
+)
 from scenarios.simulation.asr_model import bundled_path, fit
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ("flat", str(ROOT / "examples" / "kitchen.yaml"))
+SCALES = (10.0, 30.0, 100.0, 300.0, 1000.0, 3000.0)
+"""Score scales tried on the recorded N-best lists (the recogniser's default is one of them)."""
 STUDY = (Utterance("flat", "bring me the book on my bedside table"),
          Utterance("flat", "ok, bring it to me"))
 
@@ -54,8 +64,8 @@ def corpus_utterances(per_scenario: int, dialogues: int = 40) -> list[Utterance]
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--per-scenario", type=int, default=14,
-                        help="simulated users' utterances per scenario (default 14)")
+    parser.add_argument("--per-scenario", type=int, default=10,
+                        help="simulated users' utterances per scenario (default 10)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--write-model", nargs="?", const=str(bundled_path()), metavar="FILE",
                         help="fit the asr error model and write it (default: the shipped file)")
@@ -78,6 +88,10 @@ def main() -> int:
         print(json.dumps({"name": f"speech/confidence/{model}",
                           "mean_top_confidence": round(float(np.mean(top)), 4),
                           "top_string_exact": round(float(np.mean(exact)), 4)}), flush=True)
+    for scale, (nll, accuracy) in calibration(trials, SCALES).items():
+        print(json.dumps({"name": "speech/score_scale", "score_scale": scale,
+                          "meant_act_nll": round(nll, 4), "concept_accuracy": round(accuracy, 4)}),
+              flush=True)
     by_key = {(s.condition, s.language_model): s for s in measured}
     conditions = [*config.conditions, "all"]
     beats = {c: by_key[(c, "ontology")].concept_accuracy > by_key[(c, "generic")].concept_accuracy

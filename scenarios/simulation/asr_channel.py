@@ -63,10 +63,10 @@ class MeasuredConfusions:
         if right or not confusions:
             order = [act, *confusions]
         else:
-            rank = _draw(m.rank, rng)  # 0: the meant act is not in the list
+            rank = _draw(m.rank, rng)  # its index in the list; 0: not in the list
             order = list(confusions)
             if rank:
-                order.insert(min(rank - 1, len(order)), act)
+                order.insert(min(rank, len(order)), act)
         order = order[:n]
         return list(zip(order, self._confidences(len(order), rng), strict=True))
 

@@ -14,7 +14,7 @@ N-best list of acts the dialogue manager received. Per noise condition (and pool
 - ``values``: slot -> meant value -> heard value counts (Book heard as Ball); ``types``: meant
   act type -> heard act type; ``inserted``: slot -> how often an item of it was added;
 - ``lengths``: N-best lengths when the best act was right and when it was wrong; ``rank``: where
-  the meant act stood when it was not first (2..5, or 0: not in the list);
+  the meant act stood when it was not first (its index 1..4 in the list, 0: not in it);
 - ``confidences``: measured confidence vectors (best first) per N-best length, to draw from.
 
 Saved as a versioned JSON file (written atomically); loading checks the format, the version and

@@ -217,6 +217,49 @@ def _score(condition: str, model: str, trials: Sequence[Trial]) -> Score:
                  float(np.median([t.recognition.elapsed_s for t in trials])))
 
 
+def calibration(trials: Sequence[Trial], scales: Sequence[float],
+                language_model: str = "ontology") -> dict[float, tuple[float, float]]:
+    """How well each score scale turns path scores into confidences: per scale, the mean
+    negative log-likelihood of the meant act under the combined N-best list (floored at 1e-6)
+    and the concept accuracy. The recordings are not decoded again: the trials' word strings
+    and log scores are re-weighted and re-parsed."""
+    from scenarios.app.speech.recognition import confidences
+
+    bench = Bench((language_model,))
+    mine = [t for t in trials if t.language_model == language_model]
+    parses = {}
+    for trial in mine:
+        parser = bench.manager(trial.recording.utterance.scenario).parser
+        for h in trial.recognition.hypotheses:
+            key = (trial.recording.utterance.scenario, h.text, trial.recording.utterance.pointing)
+            if key not in parses:
+                parses[key] = parser.parse(h.text, trial.recording.utterance.pointing)
+    found = {}
+    for scale in scales:
+        losses, right = [], []
+        for trial in mine:
+            u = trial.recording.utterance
+            weights = confidences({h.text: h.log_score for h in trial.recognition.hypotheses},
+                                  scale)
+            recognition = Recognition(weights, trial.recognition.audio_s, 0.0)
+            heard = understand(_Parsed(parses, u.scenario), recognition, u.pointing)
+            p = dict((h.act, h.confidence) for h in heard).get(trial.meant, 0.0)
+            losses.append(-np.log(max(p, 1e-6)))
+            right.append(heard.best == trial.meant)
+        found[scale] = (float(np.mean(losses)), float(np.mean(right)))
+    return found
+
+
+class _Parsed:
+    """The parses `calibration` made once, served as a parser."""
+
+    def __init__(self, parses: dict, scenario: str) -> None:
+        self.parses, self.scenario = parses, scenario
+
+    def parse(self, text: str, pointing: str | None = None) -> NBest:
+        return self.parses[(self.scenario, text, pointing)]
+
+
 def observations(trials: Iterable[Trial], language_model: str = "ontology"
                  ) -> list[tuple[str, DialogueAct, NBest]]:
     """``(condition, meant act, heard N-best)`` of one language model's trials: what the
@@ -225,5 +268,5 @@ def observations(trials: Iterable[Trial], language_model: str = "ontology"
             if t.language_model == language_model]
 
 
-__all__ = ["Bench", "Score", "Trial", "observations", "run_trials", "scores",
+__all__ = ["Bench", "Score", "Trial", "calibration", "observations", "run_trials", "scores",
            "word_errors", "words_of"]

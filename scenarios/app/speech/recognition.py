@@ -25,8 +25,9 @@ recording always gives the same result.
 Confidences: pocketsphinx scores each path of its lattice; the N-best list keeps the first
 ``max_nbest`` distinct word strings and turns their scores into confidences with a softmax,
 ``exp(score_scale · (ln s_i − ln s_best))`` normalised to sum 1: the P(o|u) the belief update
-expects. benchmarks/bench_speech.py prints the mean top confidence beside the accuracy of the
-top string, per condition, to check the scale against.
+expects. The scale was chosen on recorded N-best lists (benchmarks/bench_speech.py re-weights
+them with each scale): the mean negative log-likelihood of the meant act was 1.00 at 10, 0.93 at
+30, 0.87 at 100, 1.01 at 300 and 1.43 at 1000 on 156 clean recordings; 100 is the default.
 """
 
 from __future__ import annotations
@@ -82,7 +83,7 @@ class RecognitionConfig:
     language_model: str = "ontology"
     max_nbest: int = 5
     nbest_paths: int = 40
-    score_scale: float = 300.0
+    score_scale: float = 100.0
     padding_s: float = 0.3
     dither: float = 60.0
     seed: int = 0

@@ -109,3 +109,15 @@ def test_parameters() -> None:
         EvaluationConfig(curve_dialogues=10)
     with pytest.raises(EvaluationError, match="seeds"):
         evaluate("flat", seeds=0, progress=False)
+
+
+def test_the_measured_speech_channel_is_reported_beside_the_uniform_rates(tiny) -> None:
+    result, out = tiny
+    asr = evaluation_json(result)["asr_channel"]
+    assert list(asr["conditions"]) == ["clean", "snr20", "snr10"]
+    for condition in asr["conditions"].values():
+        assert 0.0 < condition["measured_error_rate"] < 1.0
+        assert set(condition["table"]) == set(CONFIGS) | set(BOUNDS)
+    assert "| asr snr10 (measured " in (out / "report.md").read_text(encoding="utf-8")
+    clean = result.asr["clean"]
+    assert [o.task for o in clean["HDC"][0]] == [o.task for o in clean["BA-LEARNT"][0]]
