@@ -88,7 +88,7 @@ class OraclePolicy(BoundPolicy):
             return self._rules.act(state, admissible)
 
         def preview(action: str) -> Mapped:  # what it would say now, without saying it
-            return manager.mapper.act(action, manager.situation, manager.memory)
+            return manager.mapper.act(action, manager.analysis, manager.memory)
 
         action, obj, to = self._goal
         if "greet" in admissible:
