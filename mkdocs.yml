@@ -66,6 +66,10 @@ plugins:
               # rendered as written, not reported as unknown parameters
               warn_unknown_params: false
               warn_missing_types: false
+              # "Returns:" is one description here, continued on the next lines at the same
+              # indentation, never "name: description" items
+              returns_multiple_items: false
+              returns_named_value: false
             docstring_style: google
             show_source: false
             show_root_heading: true
