@@ -31,6 +31,8 @@ REPO_PATH = re.compile(r"`((?:[\w.-]+/)+[\w.-]+\.(?:py|md|ttl|yaml|yml|toml|rq))
 """A path in backticks (``examples/kitchen.yaml``): it must exist in the repository."""
 
 SHIPPED_CODE = ("ontology", "kb", "reasoner", "his", "scenarios", "examples", "benchmarks")
+MEASURING_CODE = ("benchmarks",)
+"""Where timings belong: the benchmarks print them."""
 
 
 def _relative(path: Path) -> str:
@@ -131,7 +133,7 @@ def shipped_code_references() -> tuple[list[str], list[str]]:
                 where = f"{_relative(path)}:{n}: {line.strip()}"
                 if OUTSIDE.search(line):
                     outside.append(where)
-                if DATED_TIMING.search(line):
+                if DATED_TIMING.search(line) and package not in MEASURING_CODE:
                     timings.append(where)
     for path in sorted((ROOT / "ontology" / "data").glob("*.ttl")) + sorted(
             (ROOT / "scenarios" / "data").glob("*.yaml")) + sorted(
