@@ -15,15 +15,32 @@ The three steps `observe`, `admissible` and `perform` are public, so a learning 
 (issue 5) can put its own agent between them; `respond` is the three in a row with the policy.
 
 The task model and the lexicon are read from the KB once, at construction: rebuild the manager
-when individuals are added; `start` (a new dialogue) and `refresh` re-read the dynamic graphs.
+when individuals are added. `start` (a new dialogue) and `refresh` check whether the dynamic
+graphs changed (`kb.revision`, no query) and read again only a graph in a state not seen
+before (his/matching.py), so a new dialogue on an unchanged world costs no query.
 
-Example (``kb`` holding the flat with ROBOT and ALICE, as in tests/his/dialogue_world.py)::
+Example: the false-belief situation of the study (ALICE saw the books before the robot's
+view of them was swapped; tests/his/dialogue_world.py builds the whole flat):
 
-    manager = DialogueManager(kb, domain, "ALICE", make_policy("ba-hdc"),
-                              DialogueConfig(belief_aware=True))
-    manager.start().text                      # "Hello! What can I do for you?"
-    manager.respond("bring me the book on my bedside table").text
-    manager.respond("ok, bring it to me").executed   # Command("bring", "BROWN_BOOK", "ALICE")
+>>> from kb import KnowledgeBase
+>>> from ontology import load_domain
+>>> kb = KnowledgeBase(load_domain("flat"))
+>>> kb.add_robot("ROBOT"); kb.add_human("ALICE")
+>>> _ = kb.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")],
+...                      "RED_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]}, step=2)
+>>> _ = kb.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")],
+...                           "RED_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")]}, step=1)
+>>> from his import DialogueConfig, make_policy
+>>> manager = DialogueManager(kb, kb.domain, "ALICE", make_policy("ba-hdc"),
+...                           DialogueConfig(belief_aware=True))
+>>> manager.start().text
+'Hello! What can I do for you?'
+>>> manager.respond("bring me the book on my bedside table").text
+'The brown book is not on the bedside table, it has been moved to the kitchen.'
+>>> manager.respond("ok, bring it to me").executed
+Command(action='bring', object='BROWN_BOOK', to='ALICE')
+>>> kb.value("ALICE", "BROWN_BOOK", "isOn")  # she accepted: told where it is
+'KITCHEN_TABLE'
 """
 
 from __future__ import annotations
@@ -37,11 +54,12 @@ from his.belief import BeliefState
 from his.config import DialogueConfig
 from his.errors import DialogueError, PolicyError, UnknownNameError
 from his.generator import GenerationContext, Generator
+from his.kb_protocol import DialogueKB
 from his.lexicon import Lexicon
 from his.matching import Matcher
 from his.parser import Parser
 from his.policy import Policy
-from his.summary import Situation, SummaryState, summarise
+from his.summary import BeliefAnalysis, SummaryState, summarise_belief
 from his.taskmodel import TaskModel
 from ontology.domain import Domain
 from ontology.errors import BahisError
@@ -106,7 +124,7 @@ class DialogueManager:
     """The belief-aware HIS dialogue manager for one user.
 
     Args:
-        kb: the `kb.KnowledgeBase` (the robot's graph, the user's graph, the static one).
+        kb: the knowledge base (`kb.KnowledgeBase`, or anything that is a `DialogueKB`).
         domain: the `Domain` the KB was built from (slots, values and words come from it).
         user: the id of the human the robot talks to (one of ``kb.humans``).
         policy: the policy (`his.policy.make_policy`).
@@ -124,7 +142,7 @@ class DialogueManager:
 
     def __init__(
         self,
-        kb: object,
+        kb: DialogueKB,
         domain: Domain,
         user: str,
         policy: Policy,
@@ -134,7 +152,7 @@ class DialogueManager:
         generator: Generator | None = None,
         step: int = 0,
     ) -> None:
-        humans = tuple(kb.humans)  # type: ignore[attr-defined]
+        humans = tuple(kb.humans)
         if user not in humans:
             raise UnknownNameError("user", str(user), humans)
         if not isinstance(policy, Policy):
@@ -146,7 +164,7 @@ class DialogueManager:
                 f"DialogueConfig(belief_aware=True)"
             )
         try:
-            self._step = operator.index(step)  # type: ignore[arg-type]
+            self._step = operator.index(step)
         except TypeError:
             raise DialogueError(f"step must be a non-negative integer, got {step!r}") from None
         if self._step < 0:
@@ -180,13 +198,17 @@ class DialogueManager:
         self._summarise()
 
     def start(self) -> SystemTurn:
-        """Begin a new dialogue (forgetting any previous one): the robot's greeting."""
+        """Begin a new dialogue (forgetting any previous one): the robot's greeting.
+
+        What the KB changed since the last dialogue is seen; what it did not is not read
+        again (see the module docstring)."""
         self.matcher.refresh()
         self._reset()
         return self.perform(self.policy.act(self._state, self.admissible()))
 
     def refresh(self) -> None:
-        """Re-read the knowledge base (call it when the world changed during a dialogue)."""
+        """See what changed in the knowledge base (call it when the world changed during a
+        dialogue: between refreshes the manager keeps what it read)."""
         self.matcher.refresh()
         self._summarise()
 
@@ -201,9 +223,9 @@ class DialogueManager:
         return self._state
 
     @property
-    def situation(self) -> Situation:
+    def analysis(self) -> BeliefAnalysis:
         """The analysis behind the summary state (top partitions, matches), for inspection."""
-        return self._situation
+        return self._analysis
 
     # ------------------------------------------------------------------ one turn
     def respond(self, user_input: str | NBest, pointing: str | None = None) -> SystemTurn:
@@ -235,7 +257,7 @@ class DialogueManager:
 
     def admissible(self) -> list[str]:
         """The summary actions the compatibility test allows now."""
-        return self.mapper.admissible(self._state, self._situation, self.memory)
+        return self.mapper.admissible(self._state, self._analysis, self.memory)
 
     def perform(self, summary_action: str) -> SystemTurn:
         """Map a summary action to a system act, say it, and execute it if it is a command.
@@ -252,12 +274,12 @@ class DialogueManager:
                 f"summary action {summary_action!r} is not admissible now "
                 f"(admissible: {', '.join(admissible)})"
             )
-        state, situation = self._state, self._situation
-        mapped: Mapped = self.mapper.act(summary_action, situation, self.memory)
+        state, analysis = self._state, self._analysis
+        mapped: Mapped = self.mapper.act(summary_action, analysis, self.memory)
         if summary_action == "inform-divergent-belief":
             self.memory.denied.add(mapped.act.value("object") or "")
         if mapped.act.type == "inform" and mapped.act.value("object") == NONE:
-            self.memory.unmatched.add(situation.top.key)
+            self.memory.unmatched.add(analysis.top.key)
         if summary_action != "repeat":
             self._pending = mapped.tell
         text = self.generator.text(mapped.act, self._context)
@@ -295,7 +317,7 @@ class DialogueManager:
             return NBest()
 
     def _summarise(self) -> None:
-        self._state, self._situation = summarise(
+        self._state, self._analysis = summarise_belief(
             self.belief, self.matcher, self.config.belief_aware, self.memory.turn
         )
 
@@ -313,6 +335,6 @@ class DialogueManager:
         if accepted != thing or best.type not in ("affirm", "inform"):
             return
         cause = f"dialogue turn {self.memory.turn}: the robot told {self.user} where {thing} is"
-        self.kb.tell(self.user, {thing: list(facts)}, self._step, cause)  # type: ignore[attr-defined]
+        self.kb.tell(self.user, {thing: list(facts)}, self._step, cause)
         self.told.append((thing, facts))
         self.matcher.refresh()
