@@ -24,7 +24,7 @@ from reasoner.relations import (
     pick_support,
     support_matrix,
 )
-from reasoner.snapshot import frozen_copy
+from reasoner.restorable import frozen_copy
 
 Fact = tuple[str, str]
 """A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""

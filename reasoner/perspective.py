@@ -18,7 +18,7 @@ import numpy as np
 from reasoner.config import GeometryConfig
 from reasoner.facts import Fact, FactModel, FactState
 from reasoner.layout import Layout
-from reasoner.snapshot import frozen_copy
+from reasoner.restorable import frozen_copy
 
 
 @dataclass(frozen=True, eq=False, repr=False)

@@ -17,8 +17,8 @@ import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
+from reasoner.restorable import frozen_copy
 from reasoner.scene import TriangleSoup
-from reasoner.snapshot import frozen_copy
 
 NO_HIT = -2
 """Body id of a ray that hit nothing."""

@@ -43,9 +43,10 @@ from reasoner.layout import Layout
 from reasoner.perception import believed_places_seen, facts_to_write, perceived_objects
 from reasoner.perspective import BelievedWorld
 from reasoner.reach import ReachModel
+from reasoner.restorable import frozen_arrays, frozen_copy, same_bits
 from reasoner.scene import SceneGeometry
 from reasoner.sight import Sight
-from reasoner.snapshot import AgentSnapshot, ReasonerSnapshot, frozen_arrays, frozen_copy, same_bits
+from reasoner.snapshot import AgentSnapshot, ReasonerSnapshot
 from reasoner.spec import SceneSpec
 from reasoner.state import AgentPose, Pose, UpdateReport
 from reasoner.visibility import NO_BODY, Targets

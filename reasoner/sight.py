@@ -23,8 +23,8 @@ from reasoner.geometry import box_centres, sample_points, unit_samples
 from reasoner.layout import Layout
 from reasoner.raycast import CasterState, RayCaster
 from reasoner.reach import ReachModel
+from reasoner.restorable import frozen_arrays, frozen_copy, live_arrays
 from reasoner.scene import SceneGeometry
-from reasoner.snapshot import frozen_arrays, frozen_copy, live_arrays
 from reasoner.visibility import RayBatch, Targets
 
 
