@@ -3,29 +3,29 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
+from reasoner.restorable import ARRAY, CONSTANT, KEEP, restorable, saved_as
 from reasoner.spec import AgentSpec
 from reasoner.visibility import Viewer, gaze_vector
 
 
-@dataclass
+@restorable
 class AgentState:
     """One agent now (angles in radians); unset perception parameters come from the config."""
 
-    name: str
-    is_robot: bool
-    xy: np.ndarray
-    yaw: float
-    pitch: float
-    head: float
-    fov_deg: float
-    view_range: float
-    reach: float
+    name: str = saved_as(CONSTANT)
+    is_robot: bool = saved_as(CONSTANT)
+    xy: np.ndarray = saved_as(ARRAY)  # (2,) where she stands
+    yaw: float = saved_as(KEEP)  # where she looks
+    pitch: float = saved_as(KEEP)
+    head: float = saved_as(CONSTANT)  # the height of her eyes
+    fov_deg: float = saved_as(CONSTANT)
+    view_range: float = saved_as(CONSTANT)
+    reach: float = saved_as(CONSTANT)
 
     @classmethod
     def from_spec(cls, spec: AgentSpec, config: GeometryConfig) -> AgentState:

@@ -10,7 +10,6 @@ whose facts changed, which is what the knowledge base is written with (cheap upd
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,31 +23,32 @@ from reasoner.relations import (
     pick_support,
     support_matrix,
 )
-from reasoner.restorable import frozen_copy
+from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_LIST, restorable, saved_as
 
 Fact = tuple[str, str]
 """A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""
 
 
-@dataclass(frozen=True, eq=False, repr=False)
-class FactState:
-    """A `FactModel`'s state, from `FactModel.snapshot` (read-only arrays, immutable sets)."""
-
-    support: np.ndarray
-    container: np.ndarray
-    room: np.ndarray
-    next_to: tuple[frozenset[int], ...]
-    facts: tuple[tuple[Fact, ...], ...]
-    started: bool
-
-
+@restorable
 class FactModel:
     """Facts of every present body of a world, by body index.
 
     Args:
         layout: the bodies' constants.
         config: the thresholds.
+
+    The incremental refresh depends on the current support, container, room and neighbour
+    sets as much as on the poses, so all of them are saved with the facts.
     """
+
+    layout: Layout = saved_as(CONSTANT)
+    config: GeometryConfig = saved_as(CONSTANT)
+    support: np.ndarray = saved_as(ARRAY)  # (N,) the body each rests on, -1 for none
+    container: np.ndarray = saved_as(ARRAY)  # (N,) its innermost container, -1 for none
+    room: np.ndarray = saved_as(ARRAY)  # (N,) its room (index into layout.room_names), -1
+    next_to: list[set[int]] = saved_as(SET_LIST)
+    facts: list[tuple[Fact, ...]] = saved_as(LIST)
+    started: bool = saved_as(KEEP)
 
     def __init__(self, layout: Layout, config: GeometryConfig) -> None:
         self.layout = layout
@@ -57,9 +57,9 @@ class FactModel:
         self.support = np.full(n, -1)
         self.container = np.full(n, -1)
         self.room = np.full(n, -1)
-        self.next_to: list[set[int]] = [set() for _ in range(n)]
-        self.facts: list[tuple[Fact, ...]] = [() for _ in range(n)]
-        self._started = False
+        self.next_to = [set() for _ in range(n)]
+        self.facts = [() for _ in range(n)]
+        self.started = False
 
     def refresh(self, pose: np.ndarray, present: np.ndarray,
                 changed: Iterable[int] | None = None) -> set[int]:
@@ -69,9 +69,9 @@ class FactModel:
             The indices of the subjects whose facts changed.
         """
         layout = self.layout
-        if changed is None or not self._started:
+        if changed is None or not self.started:
             affected = np.arange(len(layout))
-            self._started = True
+            self.started = True
         else:
             moved = np.array(sorted(set(changed)), dtype=int)
             if len(moved) == 0:
@@ -112,22 +112,6 @@ class FactModel:
                 self.facts[i] = facts
                 changed_subjects.add(i)
         return changed_subjects
-
-    def snapshot(self) -> FactState:
-        """Its whole state: the incremental refresh depends on the current support, container,
-        room and neighbour sets as much as on the poses, so all of them are kept."""
-        return FactState(frozen_copy(self.support), frozen_copy(self.container),
-                         frozen_copy(self.room), tuple(frozenset(s) for s in self.next_to),
-                         tuple(self.facts), self._started)
-
-    def restore(self, state: FactState) -> None:
-        """Back to a `snapshot` (arrays copied in place: callers may hold them)."""
-        np.copyto(self.support, state.support)
-        np.copyto(self.container, state.container)
-        np.copyto(self.room, state.room)
-        self.next_to = [set(s) for s in state.next_to]
-        self.facts = list(state.facts)
-        self._started = state.started
 
     def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
         layout = self.layout

@@ -10,30 +10,17 @@ she withdraws) are taken by the reasoner, which sees the true scene; this class 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
-from reasoner.facts import Fact, FactModel, FactState
+from reasoner.facts import Fact, FactModel
 from reasoner.layout import Layout
-from reasoner.restorable import frozen_copy
+from reasoner.restorable import ARRAY, CONSTANT, MAPPING, SET, STATE, restorable, saved_as
 
 
-@dataclass(frozen=True, eq=False, repr=False)
-class WorldState:
-    """A `BelievedWorld`'s state, from `BelievedWorld.snapshot`."""
-
-    pose: np.ndarray
-    present: np.ndarray
-    known_furniture: np.ndarray
-    model: FactState
-    written: Mapping[int, tuple[Fact, ...]]
-    changed: frozenset[int]
-    unwritten: frozenset[int]
-
-
+@restorable
 class BelievedWorld:
     """Believed poses and facts of one human.
 
@@ -42,7 +29,23 @@ class BelievedWorld:
         layout: the bodies' constants.
         true_pose: the true poses ``(N, 4)`` at the start (furniture is taken from it).
         config: the thresholds.
+
+    What was last written to her graph and what is still to be refreshed or written are part
+    of her state: without them, the first update after a restore would write (or skip) other
+    subjects than the first time.
     """
+
+    name: str = saved_as(CONSTANT)
+    layout: Layout = saved_as(CONSTANT)
+    config: GeometryConfig = saved_as(CONSTANT)
+    pose: np.ndarray = saved_as(ARRAY)  # (N, 4) her believed poses (furniture: the true ones)
+    present: np.ndarray = saved_as(ARRAY)  # (N,) in her world: furniture, believed objects
+    known_furniture: np.ndarray = saved_as(ARRAY)  # (N,) furniture she perceived or was told
+    model: FactModel = saved_as(STATE)
+    written: dict[int, tuple[Fact, ...]] = saved_as(MAPPING)
+    """Her facts as last written to the knowledge base, by subject."""
+    _changed: set[int] = saved_as(SET)  # moved or withdrawn since the last refresh
+    _unwritten: set[int] = saved_as(SET)  # facts changed since the last hand-over
 
     def __init__(self, name: str, layout: Layout, true_pose: np.ndarray,
                  config: GeometryConfig) -> None:
@@ -53,11 +56,10 @@ class BelievedWorld:
         self.present = ~layout.is_object.copy()
         self.model = FactModel(layout, config)
         self.model.refresh(self.pose, self.present)
-        self.written: dict[int, tuple[tuple[str, str], ...]] = {}
-        """Her facts as last written to the knowledge base, by subject."""
+        self.written = {}
         self.known_furniture = np.zeros(len(layout), dtype=bool)
-        self._changed: set[int] = set()
-        self._unwritten: set[int] = set()
+        self._changed = set()
+        self._unwritten = set()
 
     def believes(self) -> np.ndarray:
         """Indices of the objects she holds a believed pose for."""
@@ -112,28 +114,9 @@ class BelievedWorld:
         subjects, self._unwritten = self._unwritten, set()
         return subjects
 
-    def facts(self, i: int) -> tuple[tuple[str, str], ...]:
+    def facts(self, i: int) -> tuple[Fact, ...]:
         """Her current facts about body ``i``."""
         return self.model.facts[i]
-
-    def snapshot(self) -> WorldState:
-        """Her whole believed world, with what was last written to her graph and what is still
-        to be refreshed or written: without those, the first update after a restore would
-        write (or skip) other subjects than the first time."""
-        return WorldState(frozen_copy(self.pose), frozen_copy(self.present),
-                          frozen_copy(self.known_furniture), self.model.snapshot(),
-                          dict(self.written), frozenset(self._changed),
-                          frozenset(self._unwritten))
-
-    def restore(self, state: WorldState) -> None:
-        """Back to a `snapshot`."""
-        np.copyto(self.pose, state.pose)
-        np.copyto(self.present, state.present)
-        np.copyto(self.known_furniture, state.known_furniture)
-        self.model.restore(state.model)
-        self.written = dict(state.written)
-        self._changed = set(state.changed)
-        self._unwritten = set(state.unwritten)
 
 
 def _apply_rigid(pose: np.ndarray, indices: list[int], old: np.ndarray, new: np.ndarray) -> None:

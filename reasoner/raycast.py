@@ -11,13 +11,12 @@ moving a cup rebuilds neither the walls nor the other objects.
 from __future__ import annotations
 
 import importlib.util
-from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
-from reasoner.restorable import frozen_copy
+from reasoner.restorable import ARRAY, COUNTER, KEEP, frozen_copy, restorable, saved_as
 from reasoner.scene import TriangleSoup
 
 NO_HIT = -2
@@ -148,20 +147,7 @@ _STEP_PAST_M = 1e-3
 _MAX_PASSES = 16
 
 
-@dataclass(frozen=True, eq=False, repr=False)
-class CasterState:
-    """Which soups a `RayCaster` casts into, from `RayCaster.snapshot`. The soups themselves are
-    shared, not copied: once built they are only queried (their lazily built intersectors
-    give the same hits whoever builds them), and sharing them is what makes a restore cost
-    nothing in embree."""
-
-    cold: _Soup | None
-    hot: _HotSoup | None
-    stale: np.ndarray
-    hot_centres: np.ndarray
-    hot_radii: np.ndarray
-
-
+@restorable
 class RayCaster:
     """Casts batches of rays into a *cold* soup (everything, rebuilt rarely) and a *hot* soup
     (the bodies changed since the cold one was built, rebuilt when they change).
@@ -172,36 +158,41 @@ class RayCaster:
     past that hit, until it hits something current or nothing; its new triangles are in the hot
     soup; the nearer of the two hits wins.
 
+    The soups are saved by reference, not copied: once built they are only queried (their
+    lazily built intersectors give the same hits whoever builds them), and sharing them is what
+    makes a restore cost nothing in embree.
+
     Args:
         config: chooses the backend (``ray_backend``).
     """
 
+    backend: str = saved_as(KEEP)
+    _cold: _Soup | None = saved_as(KEEP)
+    _hot: _HotSoup | None = saved_as(KEEP)
+    _stale: np.ndarray = saved_as(ARRAY)  # (bodies + 3,) cold bodies whose triangles are old
+    _hot_centres: np.ndarray = saved_as(KEEP)  # read-only, replaced and never changed
+    _hot_radii: np.ndarray = saved_as(KEEP)
+    rays_cast: int = saved_as(COUNTER)
+    cold_builds: int = saved_as(COUNTER)
+
     def __init__(self, config: GeometryConfig) -> None:
-        self.backend = resolve_backend(config)
-        self._cold: _Soup | None = None
-        self._hot: _HotSoup | None = None
-        self._stale = np.zeros(0, dtype=bool)
-        self._hot_centres = np.zeros((0, 3))
-        self._hot_radii = np.zeros(0)
         self.rays_cast = 0
         self.cold_builds = 0
+        self.set_backend(config)
+
+    def set_backend(self, config: GeometryConfig) -> None:
+        """Use ``config.ray_backend`` from now on: the soups are built again when needed."""
+        self.backend = resolve_backend(config)
+        self._cold = None
+        self._hot = None
+        self._stale = np.zeros(0, dtype=bool)
+        self._hot_centres = frozen_copy(np.zeros((0, 3)))
+        self._hot_radii = frozen_copy(np.zeros(0))
 
     @property
     def has_cold(self) -> bool:
         """Whether a cold soup was built."""
         return self._cold is not None
-
-    def snapshot(self) -> CasterState:
-        """The soups in use (shared) and which cold bodies are stale; the counters of work done
-        (``rays_cast``, ``cold_builds``) are not state and keep counting."""
-        return CasterState(self._cold, self._hot, frozen_copy(self._stale), self._hot_centres,
-                           self._hot_radii)
-
-    def restore(self, state: CasterState) -> None:
-        """Back to a `snapshot`: cast into the same soups again (nothing is built)."""
-        self._cold, self._hot = state.cold, state.hot
-        self._stale = state.stale.copy()
-        self._hot_centres, self._hot_radii = state.hot_centres, state.hot_radii
 
     def set_cold(self, soup: TriangleSoup, bodies: int) -> None:
         """Replace the cold soup (every body and the structure); nothing is stale or hot."""

@@ -43,10 +43,10 @@ from reasoner.layout import Layout
 from reasoner.perception import believed_places_seen, facts_to_write, perceived_objects
 from reasoner.perspective import BelievedWorld
 from reasoner.reach import ReachModel
-from reasoner.restorable import frozen_arrays, frozen_copy, same_bits
+from reasoner.restorable import restore_state, save_state
 from reasoner.scene import SceneGeometry
 from reasoner.sight import Sight
-from reasoner.snapshot import AgentSnapshot, ReasonerSnapshot
+from reasoner.snapshot import ReasonerSnapshot, ReasonerState
 from reasoner.spec import SceneSpec
 from reasoner.state import AgentPose, Pose, UpdateReport
 from reasoner.visibility import NO_BODY, Targets
@@ -80,39 +80,40 @@ class GeometricReasoner:
         bodies = list(scene.bodies)
         self.layout = Layout.build(bodies, scene.rooms)
         self._index = {body.name: i for i, body in enumerate(bodies)}
-        self._pose = np.array(
-            [[*body.position_xyz, math.radians(body.yaw_deg)] for body in bodies], dtype=float
-        ).reshape(-1, 4)
-        self._open = np.array([bool(body.container_open) for body in bodies], dtype=bool)
+        pose = np.array([[*body.position_xyz, math.radians(body.yaw_deg)] for body in bodies],
+                        dtype=float).reshape(-1, 4)
         self._geometry = SceneGeometry(scene.rooms, scene.doors, bodies, config)
         self._reach = ReachModel(bodies, self.layout.half, config)
         for i in range(len(bodies)):
-            self._reach.set_body_pose(i, self._pose[i])
-        self._agents: dict[str, AgentState] = {}
-        for spec in scene.agents:
-            agent = self._agents[spec.name] = AgentState.from_spec(spec, config)
-            self._reach.set_agent(spec.name, agent.xy, agent.head)
+            self._reach.set_body_pose(i, pose[i])
+        agents = {spec.name: AgentState.from_spec(spec, config) for spec in scene.agents}
+        for agent in agents.values():
+            self._reach.set_agent(agent.name, agent.xy, agent.head)
         self.humans: tuple[str, ...] = tuple(a.name for a in scene.agents if not a.is_robot)
         robots = [a.name for a in scene.agents if a.is_robot]
         self.robot: str | None = robots[0] if robots else None
         n = len(bodies)
         self._everything = np.ones(n, dtype=bool)
-        self._truth = FactModel(self.layout, config)
-        self._truth_moved: set[int] | None = None  # None: everything
-        self._sight = Sight(self._geometry, self._reach, self.layout, self._pose, config)
-        self._worlds = {h: BelievedWorld(h, self.layout, self._pose, config) for h in self.humans}
-        # what changed since the last update
-        self._first_update = True
-        self._direct_moves: set[int] = set()
-        self._seen_at_update: dict[str, np.ndarray] = {}
-        self._update_scene_changed = True
-        self._update_view_dirty: set[str] = set(self._agents)
-        self._belief_dirty: set[str] = set(self.humans)
-        self._robot_pending: set[int] = set(range(n))
-        self._robot_written: dict[str, tuple[Fact, ...]] = {}
-        self._told: list[tuple[str, str]] = []
-        self._told_lock = threading.Lock()
-        self._told_applied: dict[str, set[int]] = {}
+        self._told_lock = threading.Lock()  # the KB may notify from another thread
+        self._state = ReasonerState(
+            pose=pose,
+            open=np.array([bool(body.container_open) for body in bodies], dtype=bool),
+            agents=agents,
+            truth=FactModel(self.layout, config),
+            truth_moved=None,
+            sight=Sight(self._geometry, self._reach, self.layout, pose, config),
+            worlds={h: BelievedWorld(h, self.layout, pose, config) for h in self.humans},
+            first_update=True,
+            direct_moves=set(),
+            seen_at_update={},
+            scene_changed=True,
+            view_dirty=set(agents),
+            belief_dirty=set(self.humans),
+            robot_pending=set(range(n)),
+            robot_written={},
+            told=[],
+            told_applied={},
+        )
         if kb is not None:
             kb.subscribe(self._on_change)
 
@@ -131,27 +132,27 @@ class GeometricReasoner:
 
     def _agent(self, name: str) -> AgentState:
         try:
-            return self._agents[name]
+            return self._state.agents[name]
         except KeyError:
-            raise UnknownNameError("agent", name, self._agents) from None
+            raise UnknownNameError("agent", name, self._state.agents) from None
 
     # ------------------------------------------------------------------ properties
     @property
     def ray_backend(self) -> str:
         """The ray backend in use: "embree" or "python"."""
-        return self._sight.backend
+        return self._state.sight.backend
 
     @property
     def last_rays(self) -> int:
         """Rays cast by the last visibility refresh."""
-        return self._sight.last_rays
+        return self._state.sight.last_rays
 
     def set_ray_backend(self, backend: str) -> str:
         """Switch the ray backend ("embree", "python" or "auto"); the ray scene is rebuilt at the
         next query. Results do not depend on the backend, only the speed does (the benchmark
         builds a large state with embree, then times the pure-Python one). Returns the backend
         now in use."""
-        return self._sight.set_backend(backend)
+        return self._state.sight.set_backend(backend)
 
     @property
     def bodies(self) -> tuple[str, ...]:
@@ -165,11 +166,11 @@ class GeometricReasoner:
 
     def trimesh_scene(self) -> trimesh.Scene:
         """The whole scene as a trimesh Scene (walls and floors, then one node per body)."""
-        return self._geometry.whole(self._pose, self._open)
+        return self._geometry.whole(self._state.pose, self._state.open)
 
     def pose_of(self, name: str) -> Pose:
         """A body's true pose."""
-        return Pose.from_array(self._pose[self._body(name)])
+        return Pose.from_array(self._state.pose[self._body(name)])
 
     def size_of(self, name: str) -> tuple[float, float, float]:
         """A body's bounding-box sides (sx, sy, sz) in its own frame."""
@@ -181,7 +182,7 @@ class GeometricReasoner:
         it is (None when she holds no belief): what a floor-plan renderer draws."""
         i = self._body(name)
         if human is None or not self.layout.is_object[i]:
-            pose = self._pose[i]
+            pose = self._state.pose[i]
         else:
             world = self._world(human)
             self._apply_told()
@@ -196,7 +197,7 @@ class GeometricReasoner:
     def is_open(self, container: str) -> bool | None:
         """Whether a container is open (None for a body that is no container)."""
         i = self._body(container)
-        return bool(self._open[i]) if self.layout.container[i] else None
+        return bool(self._state.open[i]) if self.layout.container[i] else None
 
     def agent_pose(self, name: str) -> AgentPose:
         """An agent's position, heading and perception parameters."""
@@ -225,10 +226,10 @@ class GeometricReasoner:
         i, s = self._body(obj), self._body(support)
         if i == s:
             raise ReasonerError(f"place_on: {obj!r} cannot be on itself")
-        sp = self._pose[s]
+        sp = self._state.pose[s]
         dx, dy = _rotate(offset_xy, sp[3])
         z = sp[2] + 2 * self.layout.half[s, 2]
-        yaw = math.degrees(self._pose[i, 3]) if yaw_deg is None else yaw_deg
+        yaw = math.degrees(self._state.pose[i, 3]) if yaw_deg is None else yaw_deg
         return Pose(float(sp[0] + dx), float(sp[1] + dy), float(z), float(yaw))
 
     def pose_in(self, obj: str, container: str, offset_xy: Sequence[float] = (0.0, 0.0),
@@ -239,9 +240,9 @@ class GeometricReasoner:
             raise ReasonerError(f"place_in: {container!r} is not a container")
         if i == c:
             raise ReasonerError(f"place_in: {obj!r} cannot be in itself")
-        cp = self._pose[c]
+        cp = self._state.pose[c]
         dx, dy = _rotate(offset_xy, cp[3])
-        yaw = math.degrees(self._pose[i, 3]) if yaw_deg is None else yaw_deg
+        yaw = math.degrees(self._state.pose[i, 3]) if yaw_deg is None else yaw_deg
         return Pose(float(cp[0] + dx), float(cp[1] + dy), float(cp[2] + _CONTAINER_CLEARANCE_M),
                     float(yaw))
 
@@ -270,27 +271,28 @@ class GeometricReasoner:
         i = self._object(obj)
         if len(xyz) != 3 or not all(math.isfinite(float(v)) for v in xyz):
             raise ReasonerError(f"set_pose {obj}: expected a finite [x, y, z], got {list(xyz)}")
-        new = np.array([*map(float, xyz), self._pose[i, 3] if yaw_deg is None
+        new = np.array([*map(float, xyz), self._state.pose[i, 3] if yaw_deg is None
                         else math.radians(yaw_deg)])
         return self._move(i, new, self._carried(i))
 
     def _carried(self, i: int) -> list[int]:
-        if not self.config.carry_contents or self._first_update:
+        if not self.config.carry_contents or self._state.first_update:
             return []
         self._refresh_truth()
-        return self._truth.dependents(i)
+        return self._state.truth.dependents(i)
 
     def _move(self, i: int, new: np.ndarray, carried: Sequence[int]) -> Pose:
-        old = self._pose[i].copy()
+        pose = self._state.pose
+        old = pose[i].copy()
         for j in carried:
             turn = new[3] - old[3]
-            dx, dy = _rotate(self._pose[j, :2] - old[:2], turn)
-            self._pose[j, :3] = [new[0] + dx, new[1] + dy, self._pose[j, 2] + new[2] - old[2]]
-            self._pose[j, 3] += turn
-        self._pose[i] = new
+            dx, dy = _rotate(pose[j, :2] - old[:2], turn)
+            pose[j, :3] = [new[0] + dx, new[1] + dy, pose[j, 2] + new[2] - old[2]]
+            pose[j, 3] += turn
+        pose[i] = new
         for j in (i, *carried):
             self._moved(j)
-        self._direct_moves.add(i)
+        self._state.direct_moves.add(i)
         return Pose.from_array(new)
 
     def swap(self, first: str, second: str) -> tuple[Pose, Pose]:
@@ -299,26 +301,26 @@ class GeometricReasoner:
         i, j = self._object(first), self._object(second)
         carried_i = [k for k in self._carried(i) if k != j]
         carried_j = [k for k in self._carried(j) if k != i]
-        pose_i, pose_j = self._pose[i].copy(), self._pose[j].copy()
+        pose_i, pose_j = self._state.pose[i].copy(), self._state.pose[j].copy()
         return self._move(i, pose_j, carried_i), self._move(j, pose_i, carried_j)
 
     def _moved(self, i: int) -> None:
-        self._reach.set_body_pose(i, self._pose[i])
-        if self._truth_moved is not None:
-            self._truth_moved.add(i)
-        self._sight.body_changed(i)
-        self._update_scene_changed = True
+        self._reach.set_body_pose(i, self._state.pose[i])
+        if self._state.truth_moved is not None:
+            self._state.truth_moved.add(i)
+        self._state.sight.body_changed(i)
+        self._state.scene_changed = True
 
     def set_open(self, container: str, open_: bool) -> None:
         """Open or close a container (a closed one hides its content)."""
         i = self._body(container)
         if not self.layout.container[i]:
             raise ReasonerError(f"set_open: {container!r} is not a container")
-        if bool(self._open[i]) == bool(open_):
+        if bool(self._state.open[i]) == bool(open_):
             return
-        self._open[i] = bool(open_)
-        self._sight.body_changed(i)
-        self._update_scene_changed = True
+        self._state.open[i] = bool(open_)
+        self._state.sight.body_changed(i)
+        self._state.scene_changed = True
 
     # ------------------------------------------------------------------ agents
     def move_agent(self, name: str, xy: Sequence[float], yaw_deg: float | None = None) -> None:
@@ -330,18 +332,18 @@ class GeometricReasoner:
         if yaw_deg is not None:
             agent.yaw = math.radians(yaw_deg)
         self._reach.set_agent(name, agent.xy, agent.head)
-        self._sight.viewer_changed(name)
-        self._update_view_dirty.add(name)
+        self._state.sight.viewer_changed(name)
+        self._state.view_dirty.add(name)
 
     def look_at(self, name: str, target: str | Sequence[float]) -> None:
         """Turn an agent's head towards a body, another agent's head, or a point ``[x, y(, z)]``."""
         agent = self._agent(name)
         if isinstance(target, str):
-            if target in self._agents:
-                point = self._agents[target].eye
+            if target in self._state.agents:
+                point = self._state.agents[target].eye
             else:
                 i = self._body(target)
-                point = box_centres(self._pose[i:i + 1], self.layout.half[i:i + 1])[0]
+                point = box_centres(self._state.pose[i:i + 1], self.layout.half[i:i + 1])[0]
         else:
             values = [float(v) for v in target]
             if len(values) not in (2, 3):
@@ -354,19 +356,19 @@ class GeometricReasoner:
         if horizontal > 1e-9:
             agent.yaw = math.atan2(offset[1], offset[0])
         agent.pitch = math.atan2(offset[2], horizontal)
-        self._sight.viewer_changed(name)
-        self._update_view_dirty.add(name)
+        self._state.sight.viewer_changed(name)
+        self._state.view_dirty.add(name)
 
     # ------------------------------------------------------------------ queries
     def relations_of(self, name: str) -> list[tuple[str, str]]:
         """The true facts about a body (isOn / isIn / isNextTo), or an agent's isIn / sees /
         reaches facts, as (relation, object) pairs."""
-        if name in self._agents:
+        if name in self._state.agents:
             self._refresh_geometry()
             return list(self._agent_facts(name))
         i = self._body(name)
         self._refresh_truth()
-        return list(self._truth.facts[i])
+        return list(self._state.truth.facts[i])
 
     def believed_relations(self, human: str, obj: str) -> list[tuple[str, str]]:
         """A human's facts about a body, computed from her believed poses (empty: no belief)."""
@@ -387,26 +389,26 @@ class GeometricReasoner:
         self._agent(agent)
         i = self._body(thing)
         self._refresh_geometry()
-        return bool(self._sight.visible[agent][i])
+        return bool(self._state.sight.visible[agent][i])
 
     def can_reach(self, agent: str, thing: str) -> bool:
         """Whether ``thing`` is within the agent's reach (FCL distance from the body axis)."""
         self._agent(agent)
         i = self._body(thing)
         self._refresh_geometry()
-        return bool(self._sight.reachable[agent][i])
+        return bool(self._state.sight.reachable[agent][i])
 
     def visible_to(self, agent: str) -> list[str]:
         """Every body the agent sees now, in scene order."""
         self._agent(agent)
         self._refresh_geometry()
-        return [self.layout.names[i] for i in np.flatnonzero(self._sight.visible[agent])]
+        return [self.layout.names[i] for i in np.flatnonzero(self._state.sight.visible[agent])]
 
     def _world(self, human: str) -> BelievedWorld:
         try:
-            return self._worlds[human]
+            return self._state.worlds[human]
         except KeyError:
-            raise UnknownNameError("human", human, self._worlds) from None
+            raise UnknownNameError("human", human, self._state.worlds) from None
 
     # ------------------------------------------------------------------ beliefs
     def believe_pose(self, human: str, obj: str, xyz: Sequence[float], yaw_deg: float = 0.0,
@@ -422,7 +424,7 @@ class GeometricReasoner:
         writes = facts_to_write(world, self.layout, changed | {i}, told=set(), withdrawn=set())
         if writes and self.kb is not None:
             self.kb.inject(human, writes, step=step, cause=cause)
-        self._belief_dirty.add(human)
+        self._state.belief_dirty.add(human)
         return list(world.facts(i))
 
     def _on_change(self, change: object) -> None:
@@ -430,67 +432,61 @@ class GeometricReasoner:
         if getattr(change, "how", None) != "told":
             return
         agent, subject = getattr(change, "agent", None), getattr(change, "subject", None)
-        if agent in self._worlds and subject in self._index:
+        if agent in self._state.worlds and subject in self._index:
             with self._told_lock:
-                self._told.append((agent, subject))
+                self._state.told.append((agent, subject))
 
     def _apply_told(self) -> dict[str, set[int]]:
         """Move the believed poses of what humans were told (queued by `_on_change`); returns
         everything applied since the last update (those subjects are not rewritten)."""
         with self._told_lock:
-            told, self._told = self._told, []
-        applied = self._told_applied
+            told, self._state.told = self._state.told, []
+        applied = self._state.told_applied
         for human, subject in told:
-            world, i = self._worlds[human], self._index[subject]
+            world, i = self._state.worlds[human], self._index[subject]
             if self.layout.is_object[i]:
-                world.set_pose(i, self._pose[i].copy(), carry=False)
+                world.set_pose(i, self._state.pose[i].copy(), carry=False)
             else:
                 world.known_furniture[i] = True
             applied.setdefault(human, set()).add(i)
-            self._belief_dirty.add(human)
+            self._state.belief_dirty.add(human)
         return applied
 
     # ------------------------------------------------------------------ snapshot
     def snapshot(self) -> ReasonerSnapshot:
         """The reasoner's whole mutable state now, to come back to with `restore`.
 
-        Everything its future behaviour depends on is in it (reasoner/snapshot.py says why each
-        part is needed): true poses, open/closed, every agent's position and gaze, every human's
-        believed world (poses, withdrawn objects, known furniture, facts, what was last written
-        to her graph), the true facts, the written-facts cache of the robot's graph, every dirty
-        flag and pending change, the "told" queue, and the sight's incremental state with the ray
-        soups in use (shared, not copied). Costs a few array copies; builds nothing.
+        Everything its future behaviour depends on is in it, because it is `ReasonerState`
+        saved field by field (reasoner/snapshot.py says why each part is needed): true poses,
+        open/closed, every agent's position and gaze, every human's believed world (poses,
+        withdrawn objects, known furniture, facts, what was last written to her graph), the
+        true facts, the written-facts cache of the robot's graph, every dirty flag and pending
+        change, the "told" queue, and the sight's incremental state with the ray soups in use
+        (shared, not copied). Costs a few array copies; builds nothing.
 
         The knowledge base is not in it: restore it separately to the same moment.
 
         Example:
-            >>> snap = r.snapshot()  # doctest: +SKIP
-            >>> r.place_on("MUG", "SHELF"); r.update(5, "moved")  # doctest: +SKIP
-            >>> r.restore(snap)  # as if the move had never happened  # doctest: +SKIP
+            >>> from reasoner import BodySpec, RoomSpec, SceneSpec, Shape
+            >>> r = GeometricReasoner(None, SceneSpec(
+            ...     [RoomSpec("ROOM", (0, 0), (4, 4))],
+            ...     bodies=[BodySpec("TABLE", "furniture", Shape.box((1, 1, 0.7)), (1, 1, 0),
+            ...                      room="ROOM"),
+            ...             BodySpec("SHELF", "furniture", Shape.box((1, 0.4, 1.5)), (3, 3, 0),
+            ...                      room="ROOM"),
+            ...             BodySpec("MUG", "object", Shape.cylinder(0.04, 0.1))]))
+            >>> _ = r.place_on("MUG", "TABLE"); _ = r.update(0, "start")
+            >>> snap = r.snapshot()
+            >>> _ = r.place_on("MUG", "SHELF"); _ = r.update(5, "moved")
+            >>> r.restore(snap)  # as if the move had never happened
+            >>> r.relations_of("MUG")
+            [('isIn', 'ROOM'), ('isOn', 'TABLE')]
         """
         with self._told_lock:
-            told = tuple(self._told)
-        return ReasonerSnapshot(
-            owner=weakref.ref(self),
-            pose=frozen_copy(self._pose),
-            open_=frozen_copy(self._open),
-            agents=tuple(AgentSnapshot(a.name, frozen_copy(a.xy), a.yaw, a.pitch, a.head)
-                         for a in self._agents.values()),
-            truth=self._truth.snapshot(),
-            truth_moved=None if self._truth_moved is None else frozenset(self._truth_moved),
-            sight=self._sight.snapshot(),
-            worlds={h: w.snapshot() for h, w in self._worlds.items()},
-            first_update=self._first_update,
-            direct_moves=frozenset(self._direct_moves),
-            seen_at_update=frozen_arrays(self._seen_at_update),
-            update_scene_changed=self._update_scene_changed,
-            update_view_dirty=frozenset(self._update_view_dirty),
-            belief_dirty=frozenset(self._belief_dirty),
-            robot_pending=frozenset(self._robot_pending),
-            robot_written=dict(self._robot_written),
-            told=told,
-            told_applied={h: frozenset(s) for h, s in self._told_applied.items()},
-        )
+            saved = save_state(self._state)
+        description = (f"{len(self.layout)} bodies, {len(self._state.agents)} agents, "
+                       f"{len(self._state.worlds)} believed worlds")
+        return ReasonerSnapshot(weakref.ref(self), saved, description)
 
     def restore(self, snapshot: ReasonerSnapshot) -> None:
         """Put the reasoner back exactly as it was when ``snapshot`` was taken.
@@ -502,8 +498,8 @@ class GeometricReasoner:
         can be restored any number of times (it is never changed).
 
         Cheap, since a simulation resets the world before each dialogue (on the flat: about
-        0.04 ms when nothing moved, 0.1-0.2 ms after a dialogue, mostly FCL): arrays are copied
-        in place, the ray soups of the snapshot are used again as they are (no embree scene is
+        0.1 ms when nothing moved, 0.15-0.2 ms after a dialogue): every field is copied back by
+        its rule, the ray soups of the snapshot are used again as they are (no embree scene is
         built), and the FCL reach model, which wraps external objects, is told only the bodies
         and agents whose pose differs from the snapshot's.
 
@@ -516,57 +512,42 @@ class GeometricReasoner:
         if snapshot.owner() is not self:
             raise ReasonerError("restore: the snapshot was taken of another GeometricReasoner; "
                                 "a snapshot only restores the reasoner it was taken of")
-        moved = np.flatnonzero(~same_bits(self._pose, snapshot.pose))
-        np.copyto(self._pose, snapshot.pose)
-        np.copyto(self._open, snapshot.open_)
-        for i in moved.tolist():
-            self._reach.set_body_pose(i, self._pose[i])
-        for saved in snapshot.agents:
-            agent = self._agents[saved.name]
-            placed = agent.xy.tobytes() == saved.xy.tobytes() and agent.head == saved.head
-            agent.xy, agent.yaw, agent.pitch = saved.xy.copy(), saved.yaw, saved.pitch
-            agent.head = saved.head
-            if not placed:
-                self._reach.set_agent(agent.name, agent.xy, agent.head)
-        self._truth.restore(snapshot.truth)
-        self._truth_moved = None if snapshot.truth_moved is None else set(snapshot.truth_moved)
-        self._sight.restore(snapshot.sight)
-        for human, world in self._worlds.items():
-            world.restore(snapshot.worlds[human])
-        self._first_update = snapshot.first_update
-        self._direct_moves = set(snapshot.direct_moves)
-        self._seen_at_update = {h: v.copy() for h, v in snapshot.seen_at_update.items()}
-        self._update_scene_changed = snapshot.update_scene_changed
-        self._update_view_dirty = set(snapshot.update_view_dirty)
-        self._belief_dirty = set(snapshot.belief_dirty)
-        self._robot_pending = set(snapshot.robot_pending)
-        self._robot_written = dict(snapshot.robot_written)
-        self._told_applied = {h: set(s) for h, s in snapshot.told_applied.items()}
+        state = self._state
+        pose, stands = state.pose, {name: a.xy for name, a in state.agents.items()}
         with self._told_lock:
-            self._told = list(snapshot.told)
+            restore_state(state, snapshot.state)
+        # a restore gives every array a fresh copy, so the old ones still say where things were
+        for i in np.flatnonzero(~_same_bits(pose, state.pose)).tolist():
+            self._reach.set_body_pose(i, state.pose[i])
+        for name, agent in state.agents.items():
+            if agent.xy.tobytes() != stands[name].tobytes():
+                self._reach.set_agent(name, agent.xy, agent.head)
 
     # ------------------------------------------------------------------ geometry refresh
     def _refresh_truth(self) -> None:
-        if self._truth_moved is None:
-            self._robot_pending |= self._truth.refresh(self._pose, self._everything, None)
-            self._truth_moved = set()
-        elif self._truth_moved:
-            moved, self._truth_moved = self._truth_moved, set()
-            self._robot_pending |= self._truth.refresh(self._pose, self._everything, moved)
+        state = self._state
+        if state.truth_moved is None:
+            state.robot_pending |= state.truth.refresh(state.pose, self._everything, None)
+            state.truth_moved = set()
+        elif state.truth_moved:
+            moved, state.truth_moved = state.truth_moved, set()
+            state.robot_pending |= state.truth.refresh(state.pose, self._everything, moved)
 
     def _refresh_geometry(self, extra: Sequence[tuple[str, Targets]] = ()) -> list[np.ndarray]:
         self._refresh_truth()
-        return self._sight.refresh(self._pose, self._open, self._truth, self._agents, extra)
+        state = self._state
+        return state.sight.refresh(state.pose, state.open, state.truth, state.agents, extra)
 
     def _agent_facts(self, name: str) -> tuple[Fact, ...]:
         names = self.layout.names
         facts: list[Fact] = []
         if self.config.agent_room_facts:
-            room = self._room_at(self._agents[name].xy)
+            room = self._room_at(self._state.agents[name].xy)
             if room is not None:
                 facts.append(("isIn", room))
-        facts += [("sees", names[i]) for i in np.flatnonzero(self._sight.visible[name])]
-        facts += [("reaches", names[i]) for i in np.flatnonzero(self._sight.reachable[name])]
+        sight = self._state.sight
+        facts += [("sees", names[i]) for i in np.flatnonzero(sight.visible[name])]
+        facts += [("reaches", names[i]) for i in np.flatnonzero(sight.reachable[name])]
         return tuple(sorted(facts))
 
     # ------------------------------------------------------------------ the update
@@ -584,28 +565,28 @@ class GeometricReasoner:
             What changed, per graph.
         """
         start = time.perf_counter()
+        state = self._state
         moved_by = self._check_performers(performers or {})
         told = self._apply_told()
-        self._told_applied = {}
-        first = self._first_update
+        state.told_applied = {}
+        first = state.first_update
         if first:
-            self._direct_moves.clear()  # placements before the first update are the start state
-        rays_before = self._sight.caster.rays_cast
-        quiet = not (first or self._update_scene_changed or self._update_view_dirty
-                     or self._belief_dirty or moved_by or told or self._robot_pending
-                     or self._truth_moved)
+            state.direct_moves.clear()  # placements before the first update are the start state
+        rays_before = state.sight.caster.rays_cast
+        quiet = not (first or state.scene_changed or state.view_dirty or state.belief_dirty
+                     or moved_by or told or state.robot_pending or state.truth_moved)
         if quiet:
             return UpdateReport(step, cause, backend=self.ray_backend,
                                 elapsed_s=time.perf_counter() - start)
         check = [h for h in self.humans
-                 if first or self._update_scene_changed or h in self._update_view_dirty
-                 or h in self._belief_dirty]
+                 if first or state.scene_changed or h in state.view_dirty
+                 or h in state.belief_dirty]
         candidates: dict[str, np.ndarray] = {}
         extra: list[tuple[str, Targets]] = []
         for human in check:
-            world = self._worlds[human]
+            world = state.worlds[human]
             believed = world.believes()
-            cand = believed[world.differs(self._pose, believed)]
+            cand = believed[world.differs(state.pose, believed)]
             if len(cand):
                 candidates[human] = cand
                 extra.append((human, Targets(world.pose[cand], self.layout.half[cand],
@@ -619,15 +600,15 @@ class GeometricReasoner:
                                      candidates.get(human), place_seen.get(human), first, step,
                                      cause)
             perceived[human], withdrawn[human] = p, w
-        self._first_update = False
+        state.first_update = False
         for human in self.humans:  # "at that moment" for the next event's watchers
-            self._seen_at_update[human] = self._sight.visible[human].copy()
-        self._direct_moves.clear()
-        self._update_scene_changed = False
-        self._update_view_dirty.clear()
-        self._belief_dirty.clear()
+            state.seen_at_update[human] = state.sight.visible[human].copy()
+        state.direct_moves.clear()
+        state.scene_changed = False
+        state.view_dirty.clear()
+        state.belief_dirty.clear()
         return UpdateReport(step, cause, robot_changed, perceived, withdrawn,
-                            rays=self._sight.caster.rays_cast - rays_before,
+                            rays=state.sight.caster.rays_cast - rays_before,
                             backend=self.ray_backend,
                             elapsed_s=time.perf_counter() - start)
 
@@ -637,23 +618,24 @@ class GeometricReasoner:
         for agent, objects in performers.items():
             self._agent(agent)
             indices = {self._body(obj) for obj in objects}
-            if agent in self._worlds:
+            if agent in self._state.worlds:
                 moved_by[agent] = indices
         return moved_by
 
     def _write_robot(self, step: int, cause: str) -> tuple[str, ...]:
+        state = self._state
         writes: dict[str, list[Fact]] = {}
-        for i in sorted(self._robot_pending):
-            name, facts = self.layout.names[i], self._truth.facts[i]
-            if self._robot_written.get(name) != facts:
+        for i in sorted(state.robot_pending):
+            name, facts = self.layout.names[i], state.truth.facts[i]
+            if state.robot_written.get(name) != facts:
                 writes[name] = list(facts)
-                self._robot_written[name] = facts
-        self._robot_pending.clear()
-        for name in self._agents:
+                state.robot_written[name] = facts
+        state.robot_pending.clear()
+        for name in state.agents:
             facts = self._agent_facts(name)
-            if self._robot_written.get(name) != facts:
+            if state.robot_written.get(name) != facts:
                 writes[name] = list(facts)
-                self._robot_written[name] = facts
+                state.robot_written[name] = facts
         if writes and self.kb is not None:
             self.kb.update_robot(writes, step=step, cause=cause)
         return tuple(writes)
@@ -661,18 +643,19 @@ class GeometricReasoner:
     def _perspective(self, human: str, moved_by: set[int], told: set[int],
                      cand: np.ndarray | None, place_seen: np.ndarray | None, first: bool,
                      step: int, cause: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
-        world, layout, sight = self._worlds[human], self.layout, self._sight
+        state, layout = self._state, self.layout
+        world, sight = state.worlds[human], state.sight
         visible = sight.visible[human]
         perceive = perceived_objects(layout, visible, sight.reachable[human], moved_by,
-                                     self._direct_moves, self._seen_at_update.get(human),
-                                     self._truth.support, self._truth.container)
+                                     state.direct_moves, state.seen_at_update.get(human),
+                                     state.truth.support, state.truth.container)
         ordered = np.array(sorted(perceive), dtype=int)
-        update = ordered[~world.present[ordered] | world.differs(self._pose, ordered)]
+        update = ordered[~world.present[ordered] | world.differs(state.pose, ordered)]
         for i in update.tolist():
-            world.set_pose(i, self._pose[i].copy(), carry=True, keep=perceive)
+            world.set_pose(i, state.pose[i].copy(), carry=True, keep=perceive)
         gone: list[int] = []
         if cand is not None and place_seen is not None:
-            seen = believed_places_seen(layout, self._pose, self._open, sight.hidden, visible,
+            seen = believed_places_seen(layout, state.pose, state.open, sight.hidden, visible,
                                         world.pose[cand], cand, place_seen,
                                         self.config.open_container_reveals)
             for i, seen_place in zip(cand.tolist(), seen.tolist(), strict=True):
@@ -692,6 +675,13 @@ class GeometricReasoner:
             if self.kb is not None:
                 self.kb.withdraw(human, layout.names[i], step=step, cause=cause)
         return tuple(writes), tuple(layout.names[i] for i in gone)
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(N,)`` whether rows of two ``(N, K)`` float arrays are bitwise equal (``-0.0`` and
+    ``0.0`` differ, as they may in what follows from them: telling the FCL model about a body
+    whose pose merely compares equal would not be exact)."""
+    return (a.view(np.uint64) == b.view(np.uint64)).all(axis=1)
 
 
 def _rotate(xy: Sequence[float] | np.ndarray, angle: float) -> tuple[float, float]:

@@ -12,7 +12,7 @@ refresh (the places humans believe objects to be) go into the same ray batch.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -21,37 +21,23 @@ from reasoner.config import GeometryConfig
 from reasoner.facts import FactModel
 from reasoner.geometry import box_centres, sample_points, unit_samples
 from reasoner.layout import Layout
-from reasoner.raycast import CasterState, RayCaster
+from reasoner.raycast import RayCaster
 from reasoner.reach import ReachModel
-from reasoner.restorable import frozen_arrays, frozen_copy, live_arrays
+from reasoner.restorable import (
+    ARRAY,
+    ARRAY_MAP,
+    CONSTANT,
+    KEEP,
+    SET,
+    STATE,
+    restorable,
+    saved_as,
+)
 from reasoner.scene import SceneGeometry
 from reasoner.visibility import RayBatch, Targets
 
 
-@dataclass(frozen=True, eq=False, repr=False)
-class SightState:
-    """A `Sight`'s bookkeeping, from `Sight.snapshot`."""
-
-    config: GeometryConfig
-    caster: RayCaster
-    caster_state: CasterState
-    samples: np.ndarray
-    visible: Mapping[str, np.ndarray]
-    reachable: Mapping[str, np.ndarray]
-    raw: Mapping[str, np.ndarray]
-    last_pose: np.ndarray
-    changed: frozenset[int]
-    hidden: np.ndarray
-    last_rays: int
-    stale_samples: frozenset[int]
-    hot: frozenset[int]
-    hot_dirty: bool
-    cold_triangles: int
-    scene_changed: bool
-    view_dirty: frozenset[str]
-    all_dirty: bool
-
-
+@restorable
 class Sight:
     """Visibility and reach of every agent over the true scene.
 
@@ -61,7 +47,36 @@ class Sight:
         layout: the bodies' constants.
         pose: the true poses ``(N, 4)`` at the start.
         config: thresholds and backend.
+
+    Everything `refresh` depends on besides its arguments is saved: the results it updates
+    incrementally, what is dirty, and the ray caster with its soups (shared, see `RayCaster`).
+    Restoring this instead of marking what moved since keeps the next refresh exactly the one
+    of the first time: the same rays, the same soups, the same results (marking would recast
+    more, through the hot soup's float64 path). The reach model wraps FCL objects that follow
+    the true poses: whoever restores the poses tells it (`GeometricReasoner.restore`).
     """
+
+    geometry: SceneGeometry = saved_as(CONSTANT)
+    reach_model: ReachModel = saved_as(CONSTANT)
+    layout: Layout = saved_as(CONSTANT)
+    unit: np.ndarray = saved_as(CONSTANT)  # (S, 3) the sample pattern in the unit box
+    config: GeometryConfig = saved_as(KEEP)  # its ray_backend changes with set_backend
+    caster: RayCaster = saved_as(STATE)
+    samples: np.ndarray = saved_as(ARRAY)  # (N, S, 3) every body's sample points
+    visible: dict[str, np.ndarray] = saved_as(ARRAY_MAP)  # per agent, (N,) what she sees
+    reachable: dict[str, np.ndarray] = saved_as(ARRAY_MAP)  # per agent, (N,) what she reaches
+    _raw: dict[str, np.ndarray] = saved_as(ARRAY_MAP)  # line of sight before container rules
+    _last_pose: np.ndarray = saved_as(ARRAY)  # (N, 4) the poses at the last refresh
+    _changed: set[int] = saved_as(SET)  # bodies changed since the last refresh
+    hidden: np.ndarray = saved_as(ARRAY)  # (N,) inside a closed container
+    last_rays: int = saved_as(KEEP)
+    _stale_samples: set[int] = saved_as(SET)
+    _hot: set[int] = saved_as(SET)  # bodies whose geometry changed since the cold soup
+    _hot_dirty: bool = saved_as(KEEP)
+    _cold_triangles: int = saved_as(KEEP)
+    _scene_changed: bool = saved_as(KEEP)
+    _view_dirty: set[str] = saved_as(SET)
+    _all_dirty: bool = saved_as(KEEP)
 
     def __init__(self, geometry: SceneGeometry, reach: ReachModel, layout: Layout,
                  pose: np.ndarray, config: GeometryConfig) -> None:
@@ -73,19 +88,19 @@ class Sight:
         self.unit = unit_samples(config.samples_per_object)
         self.samples = sample_points(pose, layout.half, self.unit, config.sample_shrink)
         n = len(layout)
-        self.visible: dict[str, np.ndarray] = {}
-        self.reachable: dict[str, np.ndarray] = {}
-        self._raw: dict[str, np.ndarray] = {}  # line of sight before the container rules
+        self.visible = {}
+        self.reachable = {}
+        self._raw = {}
         self._last_pose = pose.copy()
-        self._changed: set[int] = set()  # bodies changed since the last refresh
+        self._changed = set()
         self.hidden = np.zeros(n, dtype=bool)
         self.last_rays = 0
-        self._stale_samples: set[int] = set()
-        self._hot: set[int] = set()  # bodies whose geometry changed since the cold soup
+        self._stale_samples = set()
+        self._hot = set()
         self._hot_dirty = False
         self._cold_triangles = 0
         self._scene_changed = True
-        self._view_dirty: set[str] = set()
+        self._view_dirty = set()
         self._all_dirty = True
 
     @property
@@ -96,45 +111,10 @@ class Sight:
     def set_backend(self, backend: str) -> str:
         """Switch the ray backend; the ray scene is rebuilt at the next refresh."""
         self.config = replace(self.config, ray_backend=backend)
-        self.caster = RayCaster(self.config)
+        self.caster.set_backend(self.config)
         self._hot.clear()
         self._hot_dirty = False
         return self.caster.backend
-
-    def snapshot(self) -> SightState:
-        """Everything `refresh` depends on besides its arguments: the results it updates
-        incrementally, what is dirty, and the ray caster with its soups (shared, see
-        `RayCaster.snapshot`). Restoring this instead of marking what moved since keeps the
-        next refresh exactly the one of the first time: the same rays, the same soups, the same
-        results (marking would recast more, through the hot soup's float64 path)."""
-        return SightState(
-            self.config, self.caster, self.caster.snapshot(), frozen_copy(self.samples),
-            frozen_arrays(self.visible), frozen_arrays(self.reachable), frozen_arrays(self._raw),
-            frozen_copy(self._last_pose), frozenset(self._changed), frozen_copy(self.hidden),
-            self.last_rays, frozenset(self._stale_samples), frozenset(self._hot),
-            self._hot_dirty, self._cold_triangles, self._scene_changed,
-            frozenset(self._view_dirty), self._all_dirty)
-
-    def restore(self, state: SightState) -> None:
-        """Back to a `snapshot` (also the ray backend in use then, see `set_backend`)."""
-        self.config = state.config
-        self.caster = state.caster
-        self.caster.restore(state.caster_state)
-        np.copyto(self.samples, state.samples)
-        self.visible = live_arrays(state.visible)
-        self.reachable = live_arrays(state.reachable)
-        self._raw = live_arrays(state.raw)
-        np.copyto(self._last_pose, state.last_pose)
-        self._changed = set(state.changed)
-        np.copyto(self.hidden, state.hidden)
-        self.last_rays = state.last_rays
-        self._stale_samples = set(state.stale_samples)
-        self._hot = set(state.hot)
-        self._hot_dirty = state.hot_dirty
-        self._cold_triangles = state.cold_triangles
-        self._scene_changed = state.scene_changed
-        self._view_dirty = set(state.view_dirty)
-        self._all_dirty = state.all_dirty
 
     def body_changed(self, i: int) -> None:
         """Body ``i`` moved, or opened / closed."""

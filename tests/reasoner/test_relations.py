@@ -145,7 +145,7 @@ def test_incremental_facts_equal_a_full_recomputation():
         if step % 5 == 0:
             incremental = [r.relations_of(name) for name in r.bodies]
             fresh = FactModel(r.layout, r.config)
-            fresh.refresh(r._pose, np.ones(len(r.bodies), dtype=bool))
+            fresh.refresh(r._state.pose, np.ones(len(r.bodies), dtype=bool))
             assert incremental == [list(f) for f in fresh.facts]
 
 

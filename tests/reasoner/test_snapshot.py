@@ -4,6 +4,7 @@ snapshots of another reasoner."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import replace
 from types import SimpleNamespace
@@ -14,6 +15,7 @@ import pytest
 from reasoner_world import MARBLE, build, furniture, human, make_kb, robot, scene, thing
 
 from reasoner import GeometricReasoner, GeometryConfig, ReasonerError, ReasonerSnapshot
+from reasoner.restorable import CONSTANT, copy_rule
 
 CLASSES = {
     "BEDSIDE_TABLE": "BedsideTable", "KITCHEN_TABLE": "Table", "TOY_BOX": "Box",
@@ -170,11 +172,17 @@ def replay(r: GeometricReasoner, kb) -> list[str]:
     return out
 
 
-def state(value: object, _path: frozenset[int] = frozenset()) -> object:
+def state(value: object, shared: str = "identity", _path: frozenset[int] = frozenset()) -> object:
     """A comparable picture of everything an object holds, walked generically so that state a
     future change adds is checked without naming it: arrays by their bytes, FCL objects by
-    their transforms, the ray soups and other built or foreign objects by identity (a restore
-    must share them), counters of work done left out."""
+    their transforms, the reasoner's objects field by field (slotted or not), counters of work
+    done left out.
+
+    Built objects a restore must share (the ray soups, the layout, the scene's geometry) are
+    compared by identity with ``shared="identity"`` (the same reasoner before and after a
+    restore); with ``shared="content"`` (two reasoners that must be in the same state) they are
+    compared by their triangles, and the fields the parts declare `CONSTANT` are left out (the
+    same by construction; SceneGeometry's mesh cache depends on what was drawn before)."""
     if value is None or isinstance(value, bool | int | str):
         return value
     if isinstance(value, float):
@@ -188,22 +196,33 @@ def state(value: object, _path: frozenset[int] = frozenset()) -> object:
         return ("cycle", type(value).__name__)
     path = _path | {id(value)}
     if isinstance(value, dict):
-        return ("dict", tuple((k, state(v, path)) for k, v in value.items()))
+        return ("dict", tuple((k, state(v, shared, path)) for k, v in value.items()))
     if isinstance(value, list | tuple):
-        return (type(value).__name__, tuple(state(v, path) for v in value))
+        return (type(value).__name__, tuple(state(v, shared, path) for v in value))
     if isinstance(value, fcl.CollisionObject):
         return ("fcl", value.getTranslation().tobytes(), value.getRotation().tobytes())
     kind = type(value)
-    if (kind.__module__.startswith("reasoner.") and hasattr(value, "__dict__")
-            and kind.__name__ not in SHARED_TYPES):
-        return (kind.__name__, tuple((k, state(v, path)) for k, v in sorted(vars(value).items())
+    if kind.__name__ in SHARED_TYPES and shared == "identity":
+        return ("same", kind.__name__, id(value))
+    if kind.__module__.startswith("reasoner.") and (hasattr(value, "__dict__")
+                                                   or dataclasses.is_dataclass(value)):
+        return (kind.__name__, tuple((k, state(v, shared, path))
+                                     for k, v in sorted(_attributes(value, shared).items())
                                      if k not in COUNTERS))
-    return ("same", kind.__name__, id(value))
+    return ("opaque", kind.__name__)  # the KB, a lock, an embree scene: not the reasoner's
+
+
+def _attributes(value: object, shared: str) -> dict[str, object]:
+    if not hasattr(value, "__slots__"):
+        return vars(value)
+    return {f.name: getattr(value, f.name) for f in dataclasses.fields(value)
+            if not (shared == "content" and copy_rule(f) is CONSTANT)}
 
 
 SHARED_TYPES = {"Layout", "SceneGeometry", "_Soup", "_HotSoup", "TriangleSoup", "SceneSpec"}
 """Constants and built ray scenes: the same objects before and after a restore."""
-COUNTERS = {"rays_cast", "cold_builds", "fcl_calls"}
+COUNTERS = {"rays_cast", "cold_builds", "fcl_calls", "_indexed"}
+"""Counters of work done, and the hot soup's lazily built index (a cache: the same hits)."""
 
 
 @pytest.fixture(params=sorted(CONFIGS))
@@ -223,10 +242,14 @@ def world(flat, config):
 
 
 def test_restore_replays_like_a_fresh_reasoner(flat, config, world):
+    """Restored after a disturbance, the reasoner is in the state of one that played only up to
+    the snapshot, and stays so: the same state field by field, the same reports, the same
+    writes and the same knowledge base as that fresh replay."""
     fresh_kb = SwitchableKB(make_kb(flat, spec(), CLASSES), None)
     fresh = build(spec(), fresh_kb, config)
     setup(fresh)
     fresh_kb.writes.clear()
+    at_snapshot = state(fresh._state, "content")
     expected = replay(fresh, fresh_kb)
 
     r, kb = world
@@ -234,9 +257,12 @@ def test_restore_replays_like_a_fresh_reasoner(flat, config, world):
     kb.target = kb.scratch
     disturb(r, kb)
     kb.target = kb.real
+    assert state(r._state, "content") != at_snapshot
     r.restore(snap)
     kb.writes.clear()
+    assert state(r._state, "content") == at_snapshot
     assert replay(r, kb) == expected
+    assert state(r._state, "content") == state(fresh._state, "content")
     assert kb.writes == fresh_kb.writes
     assert kb.real.facts() == fresh_kb.real.facts()
     assert kb.real.divergences() == fresh_kb.real.divergences()
@@ -298,7 +324,7 @@ def test_restore_builds_no_ray_scene(config):
     kb = RecordingKB()
     r = build(spec(), kb, config)
     setup(r)
-    caster = r._sight.caster
+    caster = r._state.sight.caster
     cold = caster._cold
     snap = r.snapshot()
     builds = caster.cold_builds
@@ -308,7 +334,7 @@ def test_restore_builds_no_ray_scene(config):
     r.set_ray_backend("python")  # a new caster, and a new cold soup at the next update
     r.update(30, "after the switch")
     r.restore(snap)
-    assert r._sight.caster is caster and caster._cold is cold
+    assert r._state.sight.caster is caster and caster._cold is cold
     assert r.ray_backend == caster.backend
     builds = caster.cold_builds
     replay(r, kb)
@@ -328,10 +354,40 @@ def test_snapshot_is_read_only_and_shares_no_live_array(world):
     r, _ = world
     snap = r.snapshot()
     assert isinstance(snap, ReasonerSnapshot) and "6 bodies" in repr(snap)
-    with pytest.raises(ValueError):
-        snap.pose[0, 0] = 1.0
+    saved = list(_arrays(snap.state))
+    live = list(_arrays(state_arrays(r._state)))
+    assert saved and all(not a.flags.writeable for a in saved)
     r.restore(snap)
+    assert not any(np.shares_memory(a, b) for a in saved for b in live)
+    before = [a.copy() for a in saved]
     r.set_pose("BROWN_BOOK", (3.0, 3.0, 0.0))
+    r.update(40, "moved")
     assert r.pose_of("BROWN_BOOK").x == 3.0
-    assert not np.shares_memory(snap.pose, r._pose)
-    assert snap.pose[r.bodies.index("BROWN_BOOK"), 0] != 3.0
+    assert all(np.array_equal(a, b) for a, b in zip(saved, before, strict=True))
+
+
+def _arrays(value: object):
+    """Every numpy array in a nest of tuples, lists and dicts."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, dict):
+        for item in value.values():
+            yield from _arrays(item)
+    elif isinstance(value, list | tuple | set | frozenset):
+        for item in value:
+            yield from _arrays(item)
+
+
+def state_arrays(part: object) -> list[object]:
+    """The live values of a restorable part's fields, nested parts walked too."""
+    values = []
+    for f in dataclasses.fields(part):
+        value = getattr(part, f.name)
+        if dataclasses.is_dataclass(value) and hasattr(value, "__slots__"):
+            values.append(state_arrays(value))
+        elif isinstance(value, dict) and value and all(
+                dataclasses.is_dataclass(v) for v in value.values()):
+            values.append([state_arrays(v) for v in value.values()])
+        else:
+            values.append(value)
+    return values

@@ -199,4 +199,4 @@ def test_moving_objects_gives_the_visibility_of_a_scene_built_afresh(fraction):
                 fresh.set_pose(name, pose.xyz, pose.yaw_deg)
             for agent in ("H0", "H1", "H2", "H3"):
                 assert r.visible_to(agent) == fresh.visible_to(agent)
-    assert (r._sight.caster.cold_builds > 1) is (fraction < 1)
+    assert (r._state.sight.caster.cold_builds > 1) is (fraction < 1)
