@@ -16,6 +16,8 @@ import numpy as np
 from reasoner.config import GeometryConfig
 from reasoner.layout import Layout
 from reasoner.relations import (
+    Arrangement,
+    Placement,
     container_matrix,
     next_to_matrix,
     pick_container,
@@ -80,16 +82,16 @@ class FactModel:
         if len(affected) == 0:
             return set()
         touched = set(affected.tolist())
+        world = Arrangement(layout, pose, present)
         live = affected[present[affected]]
         self.support[affected] = -1
         self.container[affected] = -1
         self.room[affected] = -1
         if len(live):
-            self.support[live] = pick_support(layout, pose, present, live, self.config)
-            self.container[live] = pick_container(layout, pose, present, live)
-            self.room[live] = pick_room(layout, pose, live)
-        near = (next_to_matrix(layout, pose, present, live, self.support, self.container,
-                               self.room, self.config)
+            self.support[live] = pick_support(world, live, self.config)
+            self.container[live] = pick_container(world, live)
+            self.room[live] = pick_room(world, live)
+        near = (next_to_matrix(world, live, self.placement, self.config)
                 if len(live) else np.zeros((0, len(layout)), dtype=bool))
         new_sets = {int(i): set() for i in affected}
         for row, i in enumerate(live.tolist()):
@@ -122,11 +124,12 @@ class FactModel:
             affected.update(self.next_to[i])
         candidates = np.flatnonzero(present & layout.is_object)
         if len(candidates):
-            comes_under = support_matrix(layout, pose, present, candidates, moved, self.config)
+            world = Arrangement(layout, pose, present)
+            comes_under = support_matrix(world, candidates, moved, self.config)
             affected.update(candidates[comes_under.any(axis=1)].tolist())
             boxes = moved[layout.container[moved]]
             if len(boxes):
-                holds = container_matrix(layout, pose, present, candidates, boxes)
+                holds = container_matrix(world, candidates, boxes)
                 affected.update(candidates[holds.any(axis=1)].tolist())
         return np.array(sorted(affected), dtype=int)
 
@@ -143,6 +146,11 @@ class FactModel:
             facts.append(("isIn", self.layout.room_names[self.room[i]]))
         facts.extend(("isNextTo", names[j]) for j in self.next_to[i])
         return tuple(sorted(facts))
+
+    @property
+    def placement(self) -> Placement:
+        """Where every body is held now (views of the live arrays, not copies)."""
+        return Placement(self.support, self.container, self.room)
 
     def dependents(self, i: int) -> list[int]:
         """Bodies resting on or contained in body ``i``, recursively (what moves with it)."""

@@ -14,58 +14,98 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.facts import Fact
 from reasoner.layout import Layout
 from reasoner.perspective import BelievedWorld
-from reasoner.relations import container_matrix
+from reasoner.relations import Arrangement, Placement, pick_container
 
 
-def perceived_objects(layout: Layout, visible: np.ndarray, reachable: np.ndarray,
-                      moved_by_her: Iterable[int], just_moved: Iterable[int],
-                      seen_before: np.ndarray | None, support: np.ndarray,
-                      container: np.ndarray) -> set[int]:
-    """Indices of the objects she perceives now (see the module docstring).
+@dataclass(frozen=True, eq=False)
+class TrueScene:
+    """The true world of one update, as every human's perception needs it (``(N,)`` arrays).
 
-    ``seen_before`` is what she saw at the previous update (None before the first).
+    Attributes:
+        layout: the bodies' constants.
+        pose: ``(N, 4)`` true poses.
+        open: containers' lids.
+        hidden: bodies inside a closed container, at any depth.
+        placement: where every body is truly held.
     """
-    objects = layout.is_object
-    found = set(np.flatnonzero(objects & (visible | reachable)).tolist())
+
+    layout: Layout
+    pose: np.ndarray
+    open: np.ndarray
+    hidden: np.ndarray
+    placement: Placement
+
+
+@dataclass(frozen=True, eq=False)
+class Sighting:
+    """What one human perceives with now (``(N,)`` masks over the bodies).
+
+    Attributes:
+        visible: what she sees now.
+        reachable: what she reaches now.
+        seen_before: what she saw at the previous update (None before the first).
+    """
+
+    visible: np.ndarray
+    reachable: np.ndarray
+    seen_before: np.ndarray | None
+
+
+@dataclass(frozen=True, eq=False)
+class BelievedPlaces:
+    """The objects she believes to be where they are not, and whether she could see there.
+
+    Attributes:
+        index: the objects' body indices ``(K,)``.
+        pose: her believed poses of them ``(K, 4)``.
+        line_of_sight: whether enough of each believed place is in view and not occluded in
+            the true scene ``(K,)``, before the container rules.
+    """
+
+    index: np.ndarray
+    pose: np.ndarray
+    line_of_sight: np.ndarray
+
+
+def perceived_objects(scene: TrueScene, her: Sighting, moved_by_her: Iterable[int],
+                      just_moved: Iterable[int]) -> set[int]:
+    """Indices of the objects she perceives now (see the module docstring)."""
+    objects = scene.layout.is_object
+    visible, held = her.visible, scene.placement
+    found = set(np.flatnonzero(objects & (visible | her.reachable)).tolist())
     found |= {i for i in moved_by_her if objects[i]}
     for i in just_moved:
-        if seen_before is not None and seen_before[i]:
+        if her.seen_before is not None and her.seen_before[i]:
             found.add(i)
-        elif any(h >= 0 and visible[h] for h in (support[i], container[i])):
+        elif any(h >= 0 and visible[h] for h in (held.support[i], held.container[i])):
             found.add(i)
     return found
 
 
-def believed_places_seen(layout: Layout, true_pose: np.ndarray, open_: np.ndarray,
-                         hidden: np.ndarray, visible: np.ndarray, believed_pose: np.ndarray,
-                         candidates: np.ndarray, seen: np.ndarray,
+def believed_places_seen(scene: TrueScene, her: Sighting, places: BelievedPlaces,
                          open_reveals: bool) -> np.ndarray:
-    """Whether she sees each candidate's believed place, after the container rules.
-
-    Args:
-        believed_pose: her believed poses ``(len(candidates), 4)``.
-        seen: the line-of-sight result for those places.
-    """
-    boxes = np.flatnonzero(layout.container)
-    if len(boxes) == 0 or len(candidates) == 0:
-        return seen
-    inside = container_matrix(layout, true_pose, np.ones(len(layout), dtype=bool), candidates,
-                              boxes, row_pose=believed_pose)
-    volume = np.where(inside, layout.volume[boxes][None, :], np.inf)
-    holder = np.where(inside.any(axis=1), boxes[volume.argmin(axis=1)], -1)
-    result = seen.copy()
+    """``(K,)`` whether she sees each believed place, after the container rules: a closed
+    container hides the place (no evidence either way, even when a line of sight reaches it);
+    with ``open_reveals``, an open container she sees reveals it."""
+    layout = scene.layout
+    if not layout.container.any() or len(places.index) == 0:
+        return places.line_of_sight
+    everywhere = Arrangement(layout, scene.pose, np.ones(len(layout), dtype=bool))
+    holder = pick_container(everywhere, places.index, row_pose=places.pose)
+    result = places.line_of_sight.copy()
     for k, c in enumerate(holder.tolist()):
         if c < 0:
             continue
-        if not open_[c] or hidden[c]:
+        if not scene.open[c] or scene.hidden[c]:
             result[k] = False  # a closed container hides the place: no evidence either way
-        elif open_reveals and visible[c]:
+        elif open_reveals and her.visible[c]:
             result[k] = True
     return result
 

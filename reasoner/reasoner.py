@@ -28,6 +28,7 @@ import threading
 import time
 import weakref
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -40,7 +41,14 @@ from reasoner.errors import ReasonerError
 from reasoner.facts import Fact, FactModel
 from reasoner.geometry import box_centres
 from reasoner.layout import Layout
-from reasoner.perception import believed_places_seen, facts_to_write, perceived_objects
+from reasoner.perception import (
+    BelievedPlaces,
+    Sighting,
+    TrueScene,
+    believed_places_seen,
+    facts_to_write,
+    perceived_objects,
+)
 from reasoner.perspective import BelievedWorld
 from reasoner.reach import ReachModel
 from reasoner.restorable import restore_state, save_state
@@ -56,6 +64,17 @@ if TYPE_CHECKING:  # the reasoner only calls the KB; it never needs its classes 
     from kb import KnowledgeBase
 
 _CONTAINER_CLEARANCE_M = 0.005
+
+
+@dataclass(frozen=True)
+class _Moment:
+    """One update as every human's perspective sees it: its provenance (step, cause), whether
+    it is the first, and the true scene after it."""
+
+    step: int
+    cause: str
+    first: bool
+    scene: TrueScene
 
 
 class GeometricReasoner:
@@ -591,15 +610,18 @@ class GeometricReasoner:
                 candidates[human] = cand
                 extra.append((human, Targets(world.pose[cand], self.layout.half[cand],
                                              np.full(len(cand), NO_BODY))))
-        place_seen = dict(zip([h for h, _ in extra], self._refresh_geometry(extra), strict=True))
+        seen = dict(zip([h for h, _ in extra], self._refresh_geometry(extra), strict=True))
+        places = {h: BelievedPlaces(cand, state.worlds[h].pose[cand], seen[h])
+                  for h, cand in candidates.items()}
         robot_changed = self._write_robot(step, cause)
+        moment = _Moment(step, cause, first, TrueScene(self.layout, state.pose, state.open,
+                                                      state.sight.hidden, state.truth.placement))
         perceived: dict[str, tuple[str, ...]] = {}
         withdrawn: dict[str, tuple[str, ...]] = {}
         for human in self.humans:
-            p, w = self._perspective(human, moved_by.get(human, set()), told.get(human, set()),
-                                     candidates.get(human), place_seen.get(human), first, step,
-                                     cause)
-            perceived[human], withdrawn[human] = p, w
+            perceived[human], withdrawn[human] = self._perspective(
+                human, moment, moved_by.get(human, set()), told.get(human, set()),
+                places.get(human))
         state.first_update = False
         for human in self.humans:  # "at that moment" for the next event's watchers
             state.seen_at_update[human] = state.sight.visible[human].copy()
@@ -640,40 +662,37 @@ class GeometricReasoner:
             self.kb.update_robot(writes, step=step, cause=cause)
         return tuple(writes)
 
-    def _perspective(self, human: str, moved_by: set[int], told: set[int],
-                     cand: np.ndarray | None, place_seen: np.ndarray | None, first: bool,
-                     step: int, cause: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    def _perspective(self, human: str, moment: _Moment, moved_by: set[int], told: set[int],
+                     places: BelievedPlaces | None) -> tuple[tuple[str, ...], tuple[str, ...]]:
         state, layout = self._state, self.layout
         world, sight = state.worlds[human], state.sight
-        visible = sight.visible[human]
-        perceive = perceived_objects(layout, visible, sight.reachable[human], moved_by,
-                                     state.direct_moves, state.seen_at_update.get(human),
-                                     state.truth.support, state.truth.container)
+        her = Sighting(sight.visible[human], sight.reachable[human],
+                       state.seen_at_update.get(human))
+        perceive = perceived_objects(moment.scene, her, moved_by, state.direct_moves)
         ordered = np.array(sorted(perceive), dtype=int)
         update = ordered[~world.present[ordered] | world.differs(state.pose, ordered)]
         for i in update.tolist():
             world.set_pose(i, state.pose[i].copy(), carry=True, keep=perceive)
         gone: list[int] = []
-        if cand is not None and place_seen is not None:
-            seen = believed_places_seen(layout, state.pose, state.open, sight.hidden, visible,
-                                        world.pose[cand], cand, place_seen,
+        if places is not None:
+            seen = believed_places_seen(moment.scene, her, places,
                                         self.config.open_container_reveals)
-            for i, seen_place in zip(cand.tolist(), seen.tolist(), strict=True):
+            for i, seen_place in zip(places.index.tolist(), seen.tolist(), strict=True):
                 if seen_place and i not in perceive and world.present[i]:
                     world.withdraw(i)
                     gone.append(i)
         changed = world.take_unwritten()
         furniture = ~layout.is_object & ~world.known_furniture
-        furniture &= visible | (self.config.humans_know_furniture and first)
+        furniture &= her.visible | (self.config.humans_know_furniture and moment.first)
         new_furniture = set(np.flatnonzero(furniture).tolist())
         world.known_furniture[list(new_furniture)] = True
         writes = facts_to_write(world, layout, changed | new_furniture, told, set(gone))
         if writes and self.kb is not None:
-            self.kb.perceive(human, writes, step=step, cause=cause)
+            self.kb.perceive(human, writes, step=moment.step, cause=moment.cause)
         for i in gone:
             world.written.pop(i, None)
             if self.kb is not None:
-                self.kb.withdraw(human, layout.names[i], step=step, cause=cause)
+                self.kb.withdraw(human, layout.names[i], step=moment.step, cause=moment.cause)
         return tuple(writes), tuple(layout.names[i] for i in gone)
 
 

@@ -11,11 +11,14 @@ The same code computes the robot's true facts and each human's facts from her *b
 - isNextTo(A, B): same room, same container, bottoms within ``next_to_level_m``, neither on the
   other, horizontal centre distance below ``(e_A + e_B)/2 + next_to_factor * min(e_A, e_B)``.
 
-Every function takes ``pose`` ``(N, 4)`` and a ``present`` mask: in a human's world, objects she
-holds no belief about are absent and can be nobody's support or neighbour.
+Every function takes an `Arrangement` of the world (the poses and a ``present`` mask: in a
+human's world, objects she holds no belief about are absent and can be nobody's support or
+neighbour).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,9 +27,35 @@ from reasoner.geometry import box_centres, in_footprint
 from reasoner.layout import Layout
 
 
-def support_matrix(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: np.ndarray,
-                   cols: np.ndarray, config: GeometryConfig) -> np.ndarray:
+@dataclass(frozen=True, eq=False)
+class Arrangement:
+    """One world's bodies as the relations see them: the true world, or a human's believed one.
+
+    Attributes:
+        layout: the bodies' constants.
+        pose: ``(N, 4)`` poses (x, y, z of the bottom, yaw).
+        present: ``(N,)`` the bodies in this world.
+    """
+
+    layout: Layout
+    pose: np.ndarray
+    present: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Placement:
+    """Where every body of a world is held, ``(N,)`` each, ``-1`` for none: the support it rests
+    on, its innermost container, its room (an index into ``Layout.room_names``)."""
+
+    support: np.ndarray
+    container: np.ndarray
+    room: np.ndarray
+
+
+def support_matrix(world: Arrangement, rows: np.ndarray, cols: np.ndarray,
+                   config: GeometryConfig) -> np.ndarray:
     """``(R, C)`` whether row body rests on column body (before choosing one)."""
+    layout, pose, present = world.layout, world.pose, world.present
     centres = box_centres(pose[rows], layout.half[rows])
     over = in_footprint(centres[:, :2], pose[cols], layout.half[cols], layout.round[cols])
     top = pose[cols, 2] + 2 * layout.half[cols, 2]
@@ -38,13 +67,14 @@ def support_matrix(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: 
     return ok & (rows[:, None] != cols[None, :])
 
 
-def container_matrix(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: np.ndarray,
-                     cols: np.ndarray, row_pose: np.ndarray | None = None) -> np.ndarray:
+def container_matrix(world: Arrangement, rows: np.ndarray, cols: np.ndarray,
+                     row_pose: np.ndarray | None = None) -> np.ndarray:
     """``(R, C)`` whether row body's centre is inside column container's box.
 
     ``row_pose`` ``(R, 4)`` replaces the rows' poses (a believed pose tested against the true
     containers).
     """
+    layout, pose, present = world.layout, world.pose, world.present
     centres = box_centres(pose[rows] if row_pose is None else row_pose, layout.half[rows])
     over = in_footprint(centres[:, :2], pose[cols], layout.half[cols], layout.round[cols])
     bottom = pose[cols, 2]
@@ -56,11 +86,11 @@ def container_matrix(layout: Layout, pose: np.ndarray, present: np.ndarray, rows
     return inside & bigger & usable & (rows[:, None] != cols[None, :])
 
 
-def pick_support(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: np.ndarray,
-                 config: GeometryConfig) -> np.ndarray:
+def pick_support(world: Arrangement, rows: np.ndarray, config: GeometryConfig) -> np.ndarray:
     """The support each row body rests on, ``-1`` for none, ``(R,)``."""
+    layout, pose = world.layout, world.pose
     cols = np.arange(len(layout))
-    ok = support_matrix(layout, pose, present, rows, cols, config)
+    ok = support_matrix(world, rows, cols, config)
     if ok.size == 0:
         return np.full(len(rows), -1)
     top = pose[:, 2] + 2 * layout.half[:, 2]
@@ -71,19 +101,22 @@ def pick_support(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: np
     return np.where(ok.any(axis=1), best, -1)
 
 
-def pick_container(layout: Layout, pose: np.ndarray, present: np.ndarray,
-                   rows: np.ndarray) -> np.ndarray:
-    """The innermost container each row body is in, ``-1`` for none, ``(R,)``."""
+def pick_container(world: Arrangement, rows: np.ndarray,
+                   row_pose: np.ndarray | None = None) -> np.ndarray:
+    """The innermost container each row body is in, ``-1`` for none, ``(R,)`` (``row_pose`` as
+    in `container_matrix`)."""
+    layout = world.layout
     cols = np.flatnonzero(layout.container)
     if len(cols) == 0 or len(rows) == 0:
         return np.full(len(rows), -1)
-    ok = container_matrix(layout, pose, present, rows, cols)
+    ok = container_matrix(world, rows, cols, row_pose)
     score = np.where(ok, layout.volume[cols][None, :], np.inf)
     return np.where(ok.any(axis=1), cols[score.argmin(axis=1)], -1)
 
 
-def pick_room(layout: Layout, pose: np.ndarray, rows: np.ndarray) -> np.ndarray:
+def pick_room(world: Arrangement, rows: np.ndarray) -> np.ndarray:
     """The room each row body is in (furniture: the room the scenario gives), ``(R,)``."""
+    layout, pose = world.layout, world.pose
     if len(layout.room_names) == 0 or len(rows) == 0:
         return np.full(len(rows), -1)
     xy = box_centres(pose[rows], layout.half[rows])[:, :2]
@@ -94,13 +127,14 @@ def pick_room(layout: Layout, pose: np.ndarray, rows: np.ndarray) -> np.ndarray:
     return np.where(fixed >= 0, fixed, found)
 
 
-def next_to_matrix(layout: Layout, pose: np.ndarray, present: np.ndarray, rows: np.ndarray,
-                   support: np.ndarray, container: np.ndarray, room: np.ndarray,
+def next_to_matrix(world: Arrangement, rows: np.ndarray, placed: Placement,
                    config: GeometryConfig) -> np.ndarray:
     """``(R, N)`` isNextTo between row objects and every body; symmetric by construction.
 
-    ``support``, ``container`` and ``room`` are the current ``(N,)`` arrays of the world.
+    ``placed`` is where every body of the world is held now.
     """
+    layout, pose, present = world.layout, world.pose, world.present
+    support, container, room = placed.support, placed.container, placed.room
     cols = np.arange(len(layout))
     centres = box_centres(pose, layout.half)
     delta = centres[rows, None, :2] - centres[None, :, :2]
