@@ -24,6 +24,7 @@ the robot's facts and each human's perceived facts to the knowledge base. `snaps
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
+from reasoner.facts import RelationPair
 from reasoner.raycast import embree_available
 from reasoner.reasoner import GeometricReasoner
 from reasoner.shapes import Shape
@@ -42,6 +43,7 @@ __all__ = [
     "Pose",
     "ReasonerError",
     "ReasonerSnapshot",
+    "RelationPair",
     "RoomSpec",
     "SceneSpec",
     "Shape",

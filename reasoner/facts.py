@@ -27,8 +27,10 @@ from reasoner.relations import (
 )
 from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_LIST, restorable, saved_as
 
-Fact = tuple[str, str]
-"""A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""
+RelationPair = tuple[str, str]
+"""What a subject is related to: a (relation, object) pair, e.g. ("isOn", "KITCHEN_TABLE"); the
+subject is given by where the pair is kept (the knowledge base's `kb.Fact` is the whole
+(subject, relation, object) triple)."""
 
 
 @restorable
@@ -49,7 +51,7 @@ class FactModel:
     container: np.ndarray = saved_as(ARRAY)  # (N,) its innermost container, -1 for none
     room: np.ndarray = saved_as(ARRAY)  # (N,) its room (index into layout.room_names), -1
     next_to: list[set[int]] = saved_as(SET_LIST)
-    facts: list[tuple[Fact, ...]] = saved_as(LIST)
+    facts: list[tuple[RelationPair, ...]] = saved_as(LIST)
     started: bool = saved_as(KEEP)
 
     def __init__(self, layout: Layout, config: GeometryConfig) -> None:
@@ -133,11 +135,11 @@ class FactModel:
                 affected.update(candidates[holds.any(axis=1)].tolist())
         return np.array(sorted(affected), dtype=int)
 
-    def _facts_of(self, i: int, present: np.ndarray) -> tuple[Fact, ...]:
+    def _facts_of(self, i: int, present: np.ndarray) -> tuple[RelationPair, ...]:
         if not present[i]:
             return ()
         names = self.layout.names
-        facts: list[Fact] = []
+        facts: list[RelationPair] = []
         if self.support[i] >= 0:
             facts.append(("isOn", names[self.support[i]]))
         if self.container[i] >= 0:

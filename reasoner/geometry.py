@@ -99,11 +99,3 @@ def in_footprint(points_xy: np.ndarray, pose: np.ndarray, half: np.ndarray,
     disc = (local[..., 0] ** 2 + local[..., 1] ** 2) <= half[None, :, 0] ** 2
     return np.where(round_[None, :], disc, rect)
 
-
-def pose_transform(pose: np.ndarray) -> np.ndarray:
-    """The 4x4 homogeneous transform of one pose ``(4,)``."""
-    cos, sin = np.cos(pose[3]), np.sin(pose[3])
-    matrix = np.eye(4)
-    matrix[:2, :2] = [[cos, -sin], [sin, cos]]
-    matrix[:3, 3] = pose[:3]
-    return matrix

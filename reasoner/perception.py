@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reasoner.facts import Fact
+from reasoner.facts import RelationPair
 from reasoner.layout import Layout
 from reasoner.perspective import BelievedWorld
 from reasoner.relations import Arrangement, Placement, pick_container
@@ -111,13 +111,13 @@ def believed_places_seen(scene: TrueScene, her: Sighting, places: BelievedPlaces
 
 
 def facts_to_write(world: BelievedWorld, layout: Layout, subjects: Iterable[int],
-                   told: set[int], withdrawn: set[int]) -> dict[str, list[Fact]]:
+                   told: set[int], withdrawn: set[int]) -> dict[str, list[RelationPair]]:
     """Her facts about ``subjects`` that differ from what her graph holds, marked as written.
 
     Subjects she was just told about are marked without writing: the knowledge base already
     holds the told facts.
     """
-    writes: dict[str, list[Fact]] = {}
+    writes: dict[str, list[RelationPair]] = {}
     for i in told:
         world.written[i] = world.facts(i)
     for i in sorted(set(subjects) - told - withdrawn):

@@ -15,7 +15,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from reasoner.config import GeometryConfig
-from reasoner.facts import Fact, FactModel
+from reasoner.facts import FactModel, RelationPair
 from reasoner.layout import Layout
 from reasoner.restorable import ARRAY, CONSTANT, MAPPING, SET, STATE, restorable, saved_as
 
@@ -42,7 +42,7 @@ class BelievedWorld:
     present: np.ndarray = saved_as(ARRAY)  # (N,) in her world: furniture, believed objects
     known_furniture: np.ndarray = saved_as(ARRAY)  # (N,) furniture she perceived or was told
     model: FactModel = saved_as(STATE)
-    written: dict[int, tuple[Fact, ...]] = saved_as(MAPPING)
+    written: dict[int, tuple[RelationPair, ...]] = saved_as(MAPPING)
     """Her facts as last written to the knowledge base, by subject."""
     _changed: set[int] = saved_as(SET)  # moved or withdrawn since the last refresh
     _unwritten: set[int] = saved_as(SET)  # facts changed since the last hand-over
@@ -114,7 +114,7 @@ class BelievedWorld:
         subjects, self._unwritten = self._unwritten, set()
         return subjects
 
-    def facts(self, i: int) -> tuple[Fact, ...]:
+    def facts(self, i: int) -> tuple[RelationPair, ...]:
         """Her current facts about body ``i``."""
         return self.model.facts[i]
 

@@ -38,7 +38,7 @@ from ontology.errors import UnknownNameError
 from reasoner.agents import AgentState
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
-from reasoner.facts import Fact, FactModel
+from reasoner.facts import FactModel, RelationPair
 from reasoner.geometry import box_centres
 from reasoner.layout import Layout
 from reasoner.perception import (
@@ -379,7 +379,7 @@ class GeometricReasoner:
         self._state.view_dirty.add(name)
 
     # ------------------------------------------------------------------ queries
-    def relations_of(self, name: str) -> list[tuple[str, str]]:
+    def relations_of(self, name: str) -> list[RelationPair]:
         """The true facts about a body (isOn / isIn / isNextTo), or an agent's isIn / sees /
         reaches facts, as (relation, object) pairs."""
         if name in self._state.agents:
@@ -389,7 +389,7 @@ class GeometricReasoner:
         self._refresh_truth()
         return list(self._state.truth.facts[i])
 
-    def believed_relations(self, human: str, obj: str) -> list[tuple[str, str]]:
+    def believed_relations(self, human: str, obj: str) -> list[RelationPair]:
         """A human's facts about a body, computed from her believed poses (empty: no belief)."""
         world = self._world(human)
         self._apply_told()
@@ -431,7 +431,7 @@ class GeometricReasoner:
 
     # ------------------------------------------------------------------ beliefs
     def believe_pose(self, human: str, obj: str, xyz: Sequence[float], yaw_deg: float = 0.0,
-                     step: int = 0, cause: str = "injected belief") -> list[tuple[str, str]]:
+                     step: int = 0, cause: str = "injected belief") -> list[RelationPair]:
         """Inject a belief: ``human`` believes ``obj`` is at this pose, whatever the geometry
         (a scenario's ``beliefs:``). Her facts follow from the pose and go to the knowledge base
         through ``kb.inject``; returns her facts about ``obj``. Use `pose_on` / `pose_in` to
@@ -557,9 +557,9 @@ class GeometricReasoner:
         state = self._state
         return state.sight.refresh(state.pose, state.open, state.truth, state.agents, extra)
 
-    def _agent_facts(self, name: str) -> tuple[Fact, ...]:
+    def _agent_facts(self, name: str) -> tuple[RelationPair, ...]:
         names = self.layout.names
-        facts: list[Fact] = []
+        facts: list[RelationPair] = []
         if self.config.agent_room_facts:
             room = self._room_at(self._state.agents[name].xy)
             if room is not None:
@@ -646,7 +646,7 @@ class GeometricReasoner:
 
     def _write_robot(self, step: int, cause: str) -> tuple[str, ...]:
         state = self._state
-        writes: dict[str, list[Fact]] = {}
+        writes: dict[str, list[RelationPair]] = {}
         for i in sorted(state.robot_pending):
             name, facts = self.layout.names[i], state.truth.facts[i]
             if state.robot_written.get(name) != facts:

@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from reasoner.agents import AgentState
-from reasoner.facts import Fact, FactModel
+from reasoner.facts import FactModel, RelationPair
 from reasoner.perspective import BelievedWorld
 from reasoner.restorable import (
     ARRAY,
@@ -86,7 +86,7 @@ class ReasonerState:
     view_dirty: set[str] = saved_as(SET)  # agents who moved or turned since the last update
     belief_dirty: set[str] = saved_as(SET)  # humans told or given a belief since then
     robot_pending: set[int] = saved_as(SET)  # bodies whose true facts may need writing
-    robot_written: dict[str, tuple[Fact, ...]] = saved_as(MAPPING)  # the robot's graph
+    robot_written: dict[str, tuple[RelationPair, ...]] = saved_as(MAPPING)  # the robot's graph
     told: list[tuple[str, str]] = saved_as(LIST)  # (human, subject) told, not yet applied
     told_applied: dict[str, set[int]] = saved_as(SET_MAP)  # applied since the last update
 
