@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from reasoner_world import MARBLE, build, furniture, human, make_kb, robot, scene, thing
 
 from reasoner import GeometryConfig
+from reasoner.visibility import NO_BODY, RayBatch, Targets
 
 CLASSES = {
     "BEDSIDE_TABLE": "BedsideTable", "KITCHEN_TABLE": "Table", "LIVING_ROOM_TABLE": "Table",
@@ -250,3 +252,39 @@ def test_the_flat_swap_watched_by_bob_and_missed_by_alice(books):
     assert not r.can_see("ALICE", "BEDSIDE_TABLE") and not r.can_see("ALICE", "KITCHEN_TABLE")
     assert ("BROWN_BOOK", "isOn", "agent", "BEDSIDE_TABLE") in rows(kb, "ALICE")
     assert "RED_BOOK" not in kb.known_subjects("ALICE")
+
+
+def _line_of_sight_to_belief(r, human, obj) -> bool:
+    """Whether enough of the place ``human`` believes ``obj`` to be is in her view and not
+    occluded in the true scene (the ray test alone, before the container rules)."""
+    sight, config = r._state.sight, r.config
+    i = r.bodies.index(obj)
+    place = Targets(r._state.worlds[human].pose[[i]], r.layout.half[[i]], np.array([NO_BODY]))
+    batch = RayBatch(sight.unit, config.sample_shrink, config.occlusion_epsilon_m,
+                     config.visible_fraction)
+    batch.add(r._state.agents[human].viewer(), place)
+    return bool(batch.cast(sight.caster)[0][0])
+
+
+def test_a_closed_box_is_no_evidence_even_when_a_line_of_sight_reaches_inside():
+    """The book lies in a box that fits it closely: its lid and walls are within the occlusion
+    tolerance of the book's box, so rays reach the believed place. Closed, the box still hides
+    the place: no withdrawal; open and empty, she sees the book is not there."""
+    box = furniture("TOY_BOX", (0.22, 0.17, 0.055), (2.0, 2.0), "BEDROOM", container=False)
+    bodies = [box, KITCHEN_TABLE, thing("BROWN_BOOK")]
+    r = build(scene(bodies, [human("SALLY", (2.0, 2.6), -90.0)], door=False))
+    r.place_on("BROWN_BOOK", "KITCHEN_TABLE")  # truly in the kitchen, out of her sight
+    r.update(0, "start")
+    pose = r.pose_in("BROWN_BOOK", "TOY_BOX")
+    r.believe_pose("SALLY", "BROWN_BOOK", pose.xyz, pose.yaw_deg, step=1, cause="injected")
+    r.look_at("SALLY", "TOY_BOX")
+    report = r.update(2, "Sally looks at the closed box")
+    assert r.can_see("SALLY", "TOY_BOX") and not r.is_open("TOY_BOX")
+    assert _line_of_sight_to_belief(r, "SALLY", "BROWN_BOOK")
+    assert report.withdrawn["SALLY"] == ()
+    assert r.believed_relations("SALLY", "BROWN_BOOK") == [("isIn", "BEDROOM"),
+                                                           ("isIn", "TOY_BOX")]
+    r.set_open("TOY_BOX", True)
+    report = r.update(3, "the box is opened")
+    assert report.withdrawn["SALLY"] == ("BROWN_BOOK",)
+    assert r.believed_pose("SALLY", "BROWN_BOOK") is None

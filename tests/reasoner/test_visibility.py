@@ -9,6 +9,7 @@ import pytest
 from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, RoomSpec, Shape, embree_available
+from reasoner.geometry import sample_points, unit_samples
 
 CUBE = Shape.box((0.1, 0.1, 0.1))
 HALL = (RoomSpec("BEDROOM", (0.0, 0.0), (12.0, 12.0), 2.5),)
@@ -200,3 +201,47 @@ def test_moving_objects_gives_the_visibility_of_a_scene_built_afresh(fraction):
             for agent in ("H0", "H1", "H2", "H3"):
                 assert r.visible_to(agent) == fresh.visible_to(agent)
     assert (r._state.sight.caster.cold_builds > 1) is (fraction < 1)
+
+
+FRACTION_EYE = np.array([0.5, 2.0, 1.1])
+FRACTION_TARGET = (3.0, 2.0, 1.0, 25.0)  # a 0.2 m cube in the air, turned so no samples align
+FRACTION_BOARD_X = 1.75  # a thin tall board between the eye and the cube, across the view
+FRACTION_SAMPLES = 20  # each sample point is 5% of the cube
+CUBE_20 = Shape.box((0.2, 0.2, 0.2))
+
+
+def _board_crossings() -> np.ndarray:
+    """Where the ray from the eye to each sample point of the cube meets the board's slab
+    (the lowest y over its thickness): the board hides the samples whose crossing is below its
+    edge."""
+    x, y, z, yaw = FRACTION_TARGET
+    pose = np.array([[x, y, z, math.radians(yaw)]])
+    points = sample_points(pose, np.full((1, 3), 0.1), unit_samples(FRACTION_SAMPLES),
+                           GeometryConfig().sample_shrink)[0]
+    along = [(slab - FRACTION_EYE[0]) / (points[:, 0] - FRACTION_EYE[0])
+             for slab in (FRACTION_BOARD_X - 0.01, FRACTION_BOARD_X + 0.01)]
+    return np.minimum(*(FRACTION_EYE[1] + (points[:, 1] - FRACTION_EYE[1]) * t for t in along))
+
+
+@pytest.mark.parametrize(("visible_samples", "seen"), [(2, False), (3, False), (4, True),
+                                                       (6, True)])
+def test_seen_from_a_fifth_of_the_sample_points_in_line_of_sight(visible_samples, seen):
+    """visible_fraction (0.2): 10% and 15% of the cube in line of sight is not seeing it, 20%
+    and 30% is. The board's edge is put between two sample points' lines of sight, so it hides
+    exactly the others."""
+    crossings = np.sort(_board_crossings())[::-1]
+    low, high = crossings[visible_samples], crossings[visible_samples - 1]
+    assert high - low > 0.003  # the edge passes millimetres away from every line of sight
+    edge = (low + high) / 2
+    board = furniture("SHELF", (0.02, edge - 0.3, 2.0), (FRACTION_BOARD_X, (edge + 0.3) / 2),
+                      "BEDROOM")
+    config = GeometryConfig(samples_per_object=FRACTION_SAMPLES)
+    r = build(scene([board, thing("BLUE_BALL", CUBE_20)],
+                    [human("ALICE", FRACTION_EYE[:2], 0.0, head_height=FRACTION_EYE[2])]),
+              config=config)
+    x, y, z, yaw = FRACTION_TARGET
+    r.set_pose("BLUE_BALL", (x, y, z), yaw)
+    assert int((crossings > edge).sum()) == visible_samples
+    assert r.can_see("ALICE", "SHELF")
+    assert r.can_see("ALICE", "BLUE_BALL") is seen
+
