@@ -8,7 +8,7 @@ believed world). Each field of each of them declares its copy rule once (reasone
 and `GeometricReasoner.snapshot` / `restore` are `save_state` / `restore_state` of the whole:
 a field added anywhere is saved by construction.
 
-A simulation resets the world about a hundred times a second (scenarios/snapshot.py), so a
+A simulation resets the world about a hundred times a second (`scenarios.world.snapshot`), so a
 restore must be both *exact* (the same calls after it give byte-identical update reports and
 knowledge-base writes as the first time, whatever happened in between) and *cheap* (a tenth
 of a millisecond or two for the flat, not the fifth of a second a rebuild costs).
@@ -23,16 +23,15 @@ intersected in float64, instead of the cold embree one in float32), so a sample 
 edge of visibility could come out differently, and ``UpdateReport.rays`` would differ anyway.
 
 Cheap, because it copies small arrays and containers and *shares* what never changes once built
-(`KEEP`, `CONSTANT`):
-the ray scenes (a built embree scene is only ever queried, so the snapshot keeps a reference to
-the cold and hot soups in use, and a restore hands them back without building anything), the
-layout, the configuration and the scene's meshes. The FCL reach model wraps external objects;
-it is told the poses of the bodies and agents that differ from the snapshot's, exactly as a move
-tells it.
+(`KEEP`, `CONSTANT`): the ray scenes (a built embree scene is only ever queried, so the snapshot
+keeps a reference to the cold and hot soups in use, and a restore hands them back without
+building anything), the layout, the configuration and the scene's meshes. The FCL reach model
+wraps external objects; it is told the poses of the bodies and agents that differ from the
+snapshot's, exactly as a move tells it.
 
 Not in a snapshot: the knowledge base (restore its graphs yourself, as
-`scenarios.snapshot.WorldSnapshot` does: the reasoner only writes what differs from what it last
-wrote, so after a restore the graphs must be those of the snapshot's moment), and the counters
+`scenarios.world.snapshot.WorldSnapshot` does: the reasoner only writes what differs from what it
+last wrote, so after a restore the graphs must be those of the snapshot's moment), and the counters
 of work done (``RayCaster.rays_cast`` and ``cold_builds``, declared `COUNTER`, and
 ``ReachModel.fcl_calls``), which keep counting so that a benchmark sees the work of every
 run; ``UpdateReport.rays`` is a difference within one update and does not depend on them.
