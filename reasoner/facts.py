@@ -18,12 +18,12 @@ from reasoner.layout import Layout
 from reasoner.relations import (
     Arrangement,
     Placement,
-    container_matrix,
-    next_to_matrix,
+    container_pairs,
+    next_to_pairs,
     pick_container,
     pick_room,
     pick_support,
-    support_matrix,
+    support_pairs,
 )
 from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_LIST, restorable, saved_as
 
@@ -93,11 +93,10 @@ class FactModel:
             self.support[live] = pick_support(world, live, self.config)
             self.container[live] = pick_container(world, live)
             self.room[live] = pick_room(world, live)
-        near = (next_to_matrix(world, live, self.placement, self.config)
-                if len(live) else np.zeros((0, len(layout)), dtype=bool))
-        new_sets = {int(i): set() for i in affected}
-        for row, i in enumerate(live.tolist()):
-            new_sets[i] = set(np.flatnonzero(near[row]).tolist())
+        new_sets: dict[int, set[int]] = {int(i): set() for i in affected}
+        near, neighbour = next_to_pairs(world, live, self.placement, self.config)
+        for i, j in zip(near.tolist(), neighbour.tolist(), strict=True):
+            new_sets[i].add(j)
         for i, new in new_sets.items():
             old = self.next_to[i]
             for j in new - old:
@@ -127,12 +126,12 @@ class FactModel:
         candidates = np.flatnonzero(present & layout.is_object)
         if len(candidates):
             world = Arrangement(layout, pose, present)
-            comes_under = support_matrix(world, candidates, moved, self.config)
-            affected.update(candidates[comes_under.any(axis=1)].tolist())
+            comes_under, _ = support_pairs(world, candidates, moved, self.config)
+            affected.update(candidates[comes_under].tolist())
             boxes = moved[layout.container[moved]]
             if len(boxes):
-                holds = container_matrix(world, candidates, boxes)
-                affected.update(candidates[holds.any(axis=1)].tolist())
+                held, _ = container_pairs(world, candidates, boxes)
+                affected.update(candidates[held].tolist())
         return np.array(sorted(affected), dtype=int)
 
     def _facts_of(self, i: int, present: np.ndarray) -> tuple[RelationPair, ...]:

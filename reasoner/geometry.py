@@ -83,19 +83,20 @@ def ray_box_entry(origins: np.ndarray, directions: np.ndarray, centres: np.ndarr
     return np.where(miss, np.inf, np.maximum(near, 0.0))
 
 
-def local_xy(points_xy: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Points ``(R, 2)`` expressed in each of the bodies' frames ``(C,)``: ``(R, C, 2)``."""
-    dx = points_xy[:, None, 0] - pose[None, :, 0]
-    dy = points_xy[:, None, 1] - pose[None, :, 1]
-    cos, sin = np.cos(pose[:, 3])[None, :], np.sin(pose[:, 3])[None, :]
-    return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy], axis=-1)
+def in_footprint_of(points_xy: np.ndarray, pose: np.ndarray, half: np.ndarray,
+                    round_: np.ndarray) -> np.ndarray:
+    """Whether each point lies over the footprint (rectangle or disc) of its body: ``(P,)``
+    for points ``(P, 2)`` and, for each, its body's pose ``(P, 4)``, half-extents ``(P, 3)``
+    and disc flag ``(P,)``.
 
-
-def in_footprint(points_xy: np.ndarray, pose: np.ndarray, half: np.ndarray,
-                 round_: np.ndarray) -> np.ndarray:
-    """Whether each point lies over each body's footprint (rectangle or disc), ``(R, C)``."""
-    local = local_xy(points_xy, pose)
-    rect = (np.abs(local[..., 0]) <= half[None, :, 0]) & (np.abs(local[..., 1]) <= half[None, :, 1])
-    disc = (local[..., 0] ** 2 + local[..., 1] ** 2) <= half[None, :, 0] ** 2
-    return np.where(round_[None, :], disc, rect)
-
+    >>> pose = np.array([[0.0, 0.0, 0.0, np.pi / 2]] * 2)  # a 2 x 1 table turned a quarter
+    >>> in_footprint_of(np.array([[0.0, 0.9], [0.9, 0.0]]), pose,
+    ...                 np.array([[1.0, 0.5, 0.4]] * 2), np.array([False, False])).tolist()
+    [True, False]
+    """
+    cos, sin = np.cos(pose[:, 3]), np.sin(pose[:, 3])
+    dx, dy = points_xy[:, 0] - pose[:, 0], points_xy[:, 1] - pose[:, 1]
+    local_x, local_y = cos * dx + sin * dy, -sin * dx + cos * dy
+    rect = (np.abs(local_x) <= half[:, 0]) & (np.abs(local_y) <= half[:, 1])
+    disc = (local_x**2 + local_y**2) <= half[:, 0] ** 2
+    return np.where(round_, disc, rect)

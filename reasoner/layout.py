@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -50,12 +51,23 @@ class Layout:
     def __len__(self) -> int:
         return len(self.names)
 
-    @property
+    # cached: the relations read them at every refresh
+    @cached_property
     def volume(self) -> np.ndarray:
         """Bounding-box volume of each body (innermost container = smallest)."""
         return 8.0 * self.half.prod(axis=1)
 
-    @property
+    @cached_property
     def extent(self) -> np.ndarray:
         """The larger side of each footprint (the size isNextTo's bound is relative to)."""
         return 2.0 * self.half[:, :2].max(axis=1)
+
+    @cached_property
+    def footprint_radius(self) -> np.ndarray:
+        """The radius of each footprint's bounding circle, whatever the yaw."""
+        return np.hypot(self.half[:, 0], self.half[:, 1])
+
+    @cached_property
+    def containers(self) -> np.ndarray:
+        """The indices of the containers."""
+        return np.flatnonzero(self.container)

@@ -7,7 +7,7 @@ import pytest
 import trimesh
 from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
-from reasoner import GeometryConfig, ReasonerError, Shape
+from reasoner import GeometryConfig, ReasonerError, Shape, grid
 from reasoner.facts import FactModel
 
 TABLE = furniture("KITCHEN_TABLE", (1.2, 0.8, 0.75), (6.0, 2.0), "KITCHEN")
@@ -188,3 +188,51 @@ def test_sizes_and_footprints_for_rendering():
     corners = np.array(r.footprint("BROWN_BOOK"))
     assert corners[:, 0].max() - corners[:, 0].min() == pytest.approx(0.15)  # turned 90 degrees
     assert r.footprint("BROWN_BOOK", human="ALICE") is None  # she holds no belief yet
+
+
+def _crowded_world(rng: np.random.Generator):
+    """Two rooms of turned tables and open or closed boxes, 300 things on them, in them, on one
+    another and on the floor, some of them absent (a human's world)."""
+    furniture_ = [furniture(f"T{i}", (1.0, 0.6, 0.7), (0.7 + 1.3 * (i % 6), 0.7 + 1.3 * (i // 6)),
+                            "BEDROOM" if i % 6 < 3 else "KITCHEN", yaw=float(rng.uniform(0, 90)))
+                  for i in range(18)]
+    furniture_ += [furniture(f"BOX{i}", (0.5, 0.4, 0.4), (0.5 + 1.0 * i, 3.6),
+                             "BEDROOM" if i < 4 else "KITCHEN", container=bool(i % 2))
+                   for i in range(8)]
+    shapes = (BOOK, MARBLE, Shape.cylinder(0.04, 0.1), Shape.box((0.3, 0.3, 0.2)))
+    things = [thing(f"O{i}", shapes[i % 4], container=(i % 4 == 3) or None) for i in range(300)]
+    r = build(scene([*furniture_, *things], []))
+    for i in range(300):
+        where = rng.random()
+        if where < 0.5:
+            r.place_on(f"O{i}", f"T{rng.integers(18)}", tuple(rng.uniform(-0.4, 0.4, 2)))
+        elif where < 0.65:
+            r.place_in(f"O{i}", f"BOX{rng.integers(8)}")
+        elif where < 0.85 and i > 10:
+            r.place_on(f"O{i}", f"O{rng.integers(i)}", tuple(rng.uniform(-0.05, 0.05, 2)))
+        else:
+            r.set_pose(f"O{i}", (*rng.uniform(0.2, 7.8, 1), *rng.uniform(0.2, 3.8, 1), 0.0),
+                       float(rng.uniform(0, 360)))
+    present = rng.random(len(r.bodies)) < 0.9
+    present[:26] = True  # furniture is in every world
+    return r, present
+
+
+def test_relations_on_the_grid_equal_those_of_every_pair(monkeypatch):
+    """The grid only chooses which pairs get the exact test: the facts of a crowded world
+    (turned footprints, discs, stacks, nested containers, absent things) are those of testing
+    every pair."""
+    r, present = _crowded_world(np.random.default_rng(3))
+
+    def facts(all_pairs: int) -> tuple[list, list]:
+        monkeypatch.setattr(grid, "ALL_PAIRS", all_pairs)
+        model = FactModel(r.layout, r.config)
+        model.refresh(r._state.pose, present)
+        placement = [model.support.tolist(), model.container.tolist(), model.room.tolist()]
+        return placement, list(model.facts)
+
+    every_pair, on_the_grid = facts(10**9), facts(0)
+    assert on_the_grid == every_pair
+    placement, found = every_pair
+    assert sum(s >= 0 for s in placement[0]) > 100 and sum(c >= 0 for c in placement[1]) > 50
+    assert sum(("isNextTo" in {relation for relation, _ in f}) for f in found) > 100
