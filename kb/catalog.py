@@ -52,6 +52,11 @@ class Catalog:
         self.domain = domain
         self.names = Names()
         self._class_by_iri = {str(c.iri): c for c in domain.classes.values()}
+        self._folded: dict[str, str] = {}
+        """Upper-cased name -> the name declared under it, for the only-by-case check (looked
+        up, not compared with every earlier name: that scan took 12 s at 5,000 objects).
+        A name enters at declaration, before the knowledge base commits its entry, so a hit is
+        confirmed against `names` (a failed write leaves no entry)."""
 
     def ontology_quads(self) -> list[Quad]:
         """The ontology and the types of the individuals it declares (class closure)."""
@@ -100,6 +105,9 @@ class Catalog:
                 )
             )
         self.names = names
+        self._folded = {}
+        for entry in names:
+            self._folded.setdefault(entry.name.upper(), entry.name)
 
     def _most_specific(self, classes: set[str], agent: str | None) -> DomainClass | None:
         if agent is not None:
@@ -192,11 +200,12 @@ class Catalog:
         """The entry already declared under ``name`` (None), checking it is the same kind."""
         existing = self.names.get(name)
         if existing is None:
-            clash = next((e.name for e in self.names if e.name.upper() == name.upper()), None)
-            if clash:
+            clash = self._folded.get(name.upper())
+            if clash is not None and clash != name and self.names.get(clash) is not None:
                 raise KnowledgeBaseError(
                     f"cannot add {name!r}: it differs from {clash!r} only by case"
                 )
+            self._folded[name.upper()] = name
             return None
         if existing.agent != agent:
             what = existing.agent or f"individual of class {existing.cls.name}"

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from kb import KBConfig, KnowledgeBase, KnowledgeBaseError, UnknownNameError
+from kb.catalog import Catalog
 from ontology.domain import Domain, Kind, Words
 from ontology.errors import BahisError
 
@@ -149,3 +152,19 @@ def test_the_bundled_flat_domain_plugs_in(store: str) -> None:
     assert {"BROWN_BOOK", "RED_BOOK"} <= set(books) and "BLUE_MUG" not in books
     assert kb.match(Description(type="book", attributes={"colour": "brown"})) == ["BROWN_BOOK"]
     kb.close()
+
+
+def test_only_by_case_counts_committed_names_and_survives_a_reopen(hand: Domain,
+                                                                     tmp_path: Path) -> None:
+    catalog = Catalog(hand)
+    catalog.declare_individual("Book_1", "Book", None, ())  # declared, its write never made
+    entry, _ = catalog.declare_individual("BOOK_1", "Book", None, ())
+    catalog.names.add(entry)
+    with pytest.raises(KnowledgeBaseError, match="'book_1': it differs from 'BOOK_1' only"):
+        catalog.declare_individual("book_1", "Book", None, ())
+    location = tmp_path / "store"
+    with KnowledgeBase(hand, KBConfig(store="oxigraph", path=location)) as kb:
+        kb.add_individual("BOOK_1", "Book")
+    with KnowledgeBase(hand, KBConfig(store="oxigraph", path=location)) as reopened:
+        with pytest.raises(KnowledgeBaseError, match="only by case"):
+            reopened.add_individual("Book_1", "Book")
