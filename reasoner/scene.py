@@ -17,6 +17,7 @@ import numpy as np
 import trimesh
 
 from reasoner.config import GeometryConfig
+from reasoner.shapes import Shape
 from reasoner.spec import BodySpec, DoorSpec, RoomSpec
 from reasoner.walls import WallBox, generate_walls
 
@@ -101,14 +102,18 @@ class SceneGeometry:
             np.asarray(merged.vertices, dtype=float), np.asarray(merged.faces, dtype=np.int64),
             np.full(len(merged.faces), STRUCTURE, dtype=int),
         )
-        self._meshes: dict[tuple[int, bool], trimesh.Trimesh] = {}
+        self._meshes: dict[tuple[Shape, bool], trimesh.Trimesh] = {}
         self._everything: tuple[tuple[bool, ...], _Group] | None = None
 
     def _mesh(self, i: int, open_: bool) -> trimesh.Trimesh:
-        key = (i, open_)
-        if key not in self._meshes:
-            self._meshes[key] = self.bodies[i].shape.local_mesh(open_top=open_)
-        return self._meshes[key]
+        """Body ``i``'s local mesh, open or closed. Built once per distinct shape, not per body
+        (never changed afterwards): a kitchen's thousands of cups share three meshes, where
+        building one per body took 3 ms each (10 s at 3,000 objects)."""
+        key = (self.bodies[i].shape, open_)
+        mesh = self._meshes.get(key)
+        if mesh is None:
+            mesh = self._meshes[key] = key[0].local_mesh(open_top=open_)
+        return mesh
 
     def soup(self, members: Sequence[int], pose: np.ndarray, open_: np.ndarray,
              structure: bool = False) -> TriangleSoup:
