@@ -57,12 +57,13 @@ def _grid_candidates(row_lo: np.ndarray, row_hi: np.ndarray, col_lo: np.ndarray,
                      col_hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pairs that share a grid cell (a superset of the overlapping ones), unique and sorted.
 
-    The cell is the median rectangle side (bounded below by 1/64 of the largest, so that no
-    rectangle covers more than 65 x 65 cells): a rectangle covers a few cells, a cell holds a
-    few rectangles.
+    The cell is the larger of the rows' and the columns' median side (rows that are points
+    have none), bounded below by 1/64 of the largest side, so that no rectangle covers more
+    than 65 x 65 cells: a rectangle covers a few cells, a cell holds a few rectangles.
     """
-    sides = np.concatenate([(col_hi - col_lo).max(axis=1), (row_hi - row_lo).max(axis=1)])
-    cell = max(float(np.median(sides)), float(sides.max()) / 64, 1e-6)
+    row_sides, col_sides = (row_hi - row_lo).max(axis=1), (col_hi - col_lo).max(axis=1)
+    largest = max(float(row_sides.max()), float(col_sides.max()))
+    cell = max(float(np.median(row_sides)), float(np.median(col_sides)), largest / 64, 1e-6)
     origin = np.minimum(row_lo.min(axis=0), col_lo.min(axis=0))
     top = np.maximum(row_hi.max(axis=0), col_hi.max(axis=0))
     height = int(np.floor((top[1] - origin[1]) / cell)) + 1

@@ -17,7 +17,17 @@ import numpy as np
 from reasoner.config import GeometryConfig
 from reasoner.facts import FactModel, RelationPair
 from reasoner.layout import Layout
-from reasoner.restorable import ARRAY, CONSTANT, MAPPING, SET, STATE, restorable, saved_as
+from reasoner.restorable import (
+    ARRAY,
+    CONSTANT,
+    MAPPING,
+    SET,
+    STATE,
+    restorable,
+    restore_state,
+    save_state,
+    saved_as,
+)
 
 
 @restorable
@@ -29,6 +39,8 @@ class BelievedWorld:
         layout: the bodies' constants.
         true_pose: the true poses ``(N, 4)`` at the start (furniture is taken from it).
         config: the thresholds.
+        furniture_facts: the facts of a world holding only the furniture at ``true_pose``
+            (`furniture_only`): every human starts from them, so they are computed once.
 
     What was last written to her graph and what is still to be refreshed or written are part
     of her state: without them, the first update after a restore would write (or skip) other
@@ -47,15 +59,15 @@ class BelievedWorld:
     _changed: set[int] = saved_as(SET)  # moved or withdrawn since the last refresh
     _unwritten: set[int] = saved_as(SET)  # facts changed since the last hand-over
 
-    def __init__(self, name: str, layout: Layout, true_pose: np.ndarray,
-                 config: GeometryConfig) -> None:
+    def __init__(self, name: str, layout: Layout, true_pose: np.ndarray, config: GeometryConfig,
+                 furniture_facts: FactModel) -> None:
         self.name = name
         self.layout = layout
         self.config = config
         self.pose = true_pose.copy()
-        self.present = ~layout.is_object.copy()
+        self.present = ~layout.is_object
         self.model = FactModel(layout, config)
-        self.model.refresh(self.pose, self.present)
+        restore_state(self.model, save_state(furniture_facts))  # a copy
         self.written = {}
         self.known_furniture = np.zeros(len(layout), dtype=bool)
         self._changed = set()
@@ -117,6 +129,14 @@ class BelievedWorld:
     def facts(self, i: int) -> tuple[RelationPair, ...]:
         """Her current facts about body ``i``."""
         return self.model.facts[i]
+
+
+def furniture_only(layout: Layout, true_pose: np.ndarray, config: GeometryConfig) -> FactModel:
+    """The facts of a world that holds the furniture at its true pose and no object: where
+    every human's world starts."""
+    model = FactModel(layout, config)
+    model.refresh(true_pose, ~layout.is_object)
+    return model
 
 
 def _apply_rigid(pose: np.ndarray, indices: list[int], old: np.ndarray, new: np.ndarray) -> None:

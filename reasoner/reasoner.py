@@ -49,7 +49,7 @@ from reasoner.perception import (
     facts_to_write,
     perceived_objects,
 )
-from reasoner.perspective import BelievedWorld
+from reasoner.perspective import BelievedWorld, furniture_only
 from reasoner.reach import ReachModel
 from reasoner.restorable import restore_state, save_state
 from reasoner.scene import SceneGeometry
@@ -114,6 +114,7 @@ class GeometricReasoner:
         n = len(bodies)
         self._everything = np.ones(n, dtype=bool)
         self._told_lock = threading.Lock()  # the KB may notify from another thread
+        start = furniture_only(self.layout, pose, config)
         self._state = ReasonerState(
             pose=pose,
             open=np.array([bool(body.container_open) for body in bodies], dtype=bool),
@@ -121,7 +122,7 @@ class GeometricReasoner:
             truth=FactModel(self.layout, config),
             truth_moved=None,
             sight=Sight(self._geometry, self._reach, self.layout, pose, config),
-            worlds={h: BelievedWorld(h, self.layout, pose, config) for h in self.humans},
+            worlds={h: BelievedWorld(h, self.layout, pose, config, start) for h in self.humans},
             first_update=True,
             direct_moves=set(),
             seen_at_update={},

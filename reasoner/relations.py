@@ -112,7 +112,7 @@ def pick_support(world: Arrangement, rows: np.ndarray, config: GeometryConfig) -
     """The support each row body rests on, ``-1`` for none, ``(R,)``: of several, the closest
     in z, then the smallest, then the first."""
     layout, pose = world.layout, world.pose
-    k, b = support_pairs(world, rows, np.arange(len(layout)), config)
+    k, b = support_pairs(world, rows, np.flatnonzero(world.present), config)
     top = pose[b, 2] + 2 * layout.half[b, 2]
     area = 4 * layout.half[b, 0] * layout.half[b, 1]
     return _best(len(rows), k, b, np.abs(pose[rows[k], 2] - top) + 1e-9 * area)
@@ -123,6 +123,7 @@ def pick_container(world: Arrangement, rows: np.ndarray,
     """The innermost container each row body is in, ``-1`` for none, ``(R,)`` (``row_pose`` as
     in `container_pairs`)."""
     cols = world.layout.containers
+    cols = cols[world.present[cols]]
     k, j = container_pairs(world, rows, cols, row_pose)
     return _best(len(rows), k, cols[j], world.layout.volume[cols[j]])
 
