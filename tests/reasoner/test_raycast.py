@@ -1,4 +1,5 @@
-"""The ray caster's pieces agree with each other: direct numpy intersection vs trimesh's."""
+"""The ray caster's pieces agree with each other and with trimesh: direct numpy intersection,
+the walls and floors built without trimesh."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import trimesh
 
 from reasoner import GeometryConfig
 from reasoner.raycast import RayCaster, _HotSoup, _Soup
-from reasoner.scene import TriangleSoup
+from reasoner.scene import STRUCTURE, TriangleSoup, box_soup
 
 
 def boxes_soup(rng: np.random.Generator, count: int) -> TriangleSoup:
@@ -35,3 +36,17 @@ def test_direct_intersection_matches_trimesh():
     same = (direct_body == body) & np.isfinite(dist)
     assert same.sum() > 200
     assert np.allclose(direct_dist[same], dist[same], atol=1e-4)
+
+
+def test_walls_and_floors_are_the_triangles_trimesh_makes():
+    rng = np.random.default_rng(5)
+    centres, sizes = rng.uniform(-10, 10, (40, 3)), rng.uniform(0.01, 6, (40, 3))
+    centres[0] = 0.0  # trimesh skips an identity transform
+    boxes = [trimesh.creation.box(extents=size,
+                                  transform=trimesh.transformations.translation_matrix(centre))
+             for centre, size in zip(centres, sizes, strict=True)]
+    merged = trimesh.util.concatenate(boxes)
+    soup = box_soup(centres, sizes)
+    assert soup.vertices.tobytes() == np.asarray(merged.vertices, dtype=float).tobytes()
+    assert soup.faces.tobytes() == np.asarray(merged.faces, dtype=np.int64).tobytes()
+    assert (soup.face_body == STRUCTURE).all()
