@@ -111,7 +111,7 @@ def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig
         return None, [Problem(display, None, "", f"cannot read ({error.strerror})")]
     except UnicodeDecodeError as error:
         return None, [Problem(display, None, "", f"not UTF-8 text (byte {error.start})")]
-    root, problems = parse_yaml(text, display)
+    root, problems = parse_yaml(text, display, config.yaml_parser)
     if root is None and not problems:
         problems = [Problem(display, None, "", "empty file: expected a mapping of scenario "
                             "keys (ontology, rooms, furniture, objects, agents, ...)")]
