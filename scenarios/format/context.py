@@ -83,6 +83,12 @@ class Context:
         self.base_dir = base_dir
         self.config = config
         self.things: dict[str, Thing] = {}
+        """Every declared id; changed only through `declare` and `classify`."""
+        self._ids: dict[tuple[tuple[str, ...], Kind | None], tuple[str, ...]] = {}
+        self._unknown: dict[tuple[str, str, tuple[str, ...], Kind | None], str] = {}
+        """`ids` and the messages of unknown references, kept until the next declaration or
+        class: rebuilding the ids and their did-you-mean at every unknown reference made a
+        file with many of them quadratic (a misspelt support is usually referenced often)."""
         self.shapes: dict[str, ShapeDef] = {}
         self.rooms_complete = True
         """False when a room could not be built: "outside every room" is then not reported."""
@@ -109,14 +115,27 @@ class Context:
                         f"{_NOUN[first.category]} at {first.path}, line {first.line})")
             return None
         self.things[name] = Thing(name, category, id_node.line, path)
+        self._forget()
         return name
 
-    def ids(self, *categories: str, kind: Kind | None = None) -> list[str]:
+    def classify(self, thing_id: str, cls: str) -> None:
+        """Record the ontology class of a declared id."""
+        self.things[thing_id].cls = cls
+        self._forget()
+
+    def _forget(self) -> None:
+        self._ids.clear()
+        self._unknown.clear()
+
+    def ids(self, *categories: str, kind: Kind | None = None) -> tuple[str, ...]:
         """Declared ids of some categories (and of a kind, when their class is known)."""
-        return [
-            t.id for t in self.things.values()
-            if t.category in categories and (kind is None or self._has_kind(t, kind) is not False)
-        ]
+        key = (categories, kind)
+        found = self._ids.get(key)
+        if found is None:
+            found = self._ids[key] = tuple(
+                t.id for t in self.things.values() if t.category in categories
+                and (kind is None or self._has_kind(t, kind) is not False))
+        return found
 
     def kinds(self, thing_id: str) -> frozenset[Kind] | None:
         """The kinds of a declared id's class, or None when its class is unknown."""
@@ -169,7 +188,11 @@ class Context:
         categories = tuple(categories)
         thing = self.things.get(name)
         if thing is None:
-            message = str(UnknownNameError(what, name, self.ids(*categories, kind=kind)))
+            key = (what, name, categories, kind)
+            message = self._unknown.get(key)
+            if message is None:
+                message = self._unknown[key] = str(
+                    UnknownNameError(what, name, self.ids(*categories, kind=kind)))
             self.report(line, path, message)
             return None
         if thing.category not in categories:

@@ -64,7 +64,7 @@ def read_rooms(ctx: Context, node: YNode | None) -> list[RoomDef]:
                        f"{_xy(low)} on both axes")
             continue
         if room_id and cls and low and high and height:
-            ctx.things[room_id].cls = cls
+            ctx.classify(room_id, cls)
             rooms.append(RoomDef(room_id, cls, (low[0], low[1]), (high[0], high[1]), height,
                                  labels, room.line))
         else:
@@ -118,7 +118,7 @@ def read_furniture(ctx: Context, node: YNode | None, rooms: dict[str, RoomDef]
         thing_id = ctx.declare(piece, path, "furniture")
         cls = ctx.class_of(piece, path, "furniture", thing_id)
         if thing_id and cls:
-            ctx.things[thing_id].cls = cls
+            ctx.classify(thing_id, cls)
         position = ctx.checker.vector(piece.get("position"), child(path, "position"), 2)
         room = _room_of(ctx, piece, path, position, rooms)
         yaw = _yaw(ctx, piece, path)
@@ -153,7 +153,7 @@ def read_objects(ctx: Context, node: YNode | None, rooms: dict[str, RoomDef]
         thing_id = ctx.declare(obj, path, "object")
         cls = ctx.class_of(obj, path, "object", thing_id)
         if thing_id and cls:
-            ctx.things[thing_id].cls = cls
+            ctx.classify(thing_id, cls)
         pending.append((path, obj, thing_id, cls))
     result = []
     where: dict[str, tuple[int, str]] = {}

@@ -541,6 +541,22 @@ def test_ids_and_references(tmp_path, old, new, snippet, expected):
     assert error(tmp_path, text) == f"{tmp_path / 's.yaml'}:{line(text, snippet)}: {expected}"
 
 
+def test_every_reference_to_a_misspelt_id_is_reported_and_suggestions_follow_declarations(
+        tmp_path):
+    """Each reference to a misspelt id is reported, with the same suggestion; the ids behind a
+    suggestion are those of the right kind, which needs the classes read after the ids."""
+    text = edit("  - {id: RED_BALL, type: Ball, colour: red, in: TOY_BOX}",
+                "  - {id: RED_BALL, type: Ball, colour: red, in: TOY_BOX}\n"
+                "  - {id: BLUE_BALL, type: Ball, on: BEDSIDE_TABEL}\n"
+                "  - {id: GREEN_BALL, type: Ball, in: BLUE_BALLL}")
+    text = edit("on: BEDSIDE_TABLE}", "on: BEDSIDE_TABEL}", text)
+    found = problems(tmp_path, text)
+    assert [p.split(": ", 1)[1] for p in found] == [
+        "objects[0].on: unknown furniture 'BEDSIDE_TABEL' (did you mean BEDSIDE_TABLE?)",
+        "objects[3].on: unknown furniture 'BEDSIDE_TABEL' (did you mean BEDSIDE_TABLE?)",
+        "objects[4].in: unknown container 'BLUE_BALLL'"]  # BLUE_BALL is close, but a Ball
+
+
 def test_only_containers_hold_things(tmp_path):
     text = edit("{id: RED_BALL, type: Ball, colour: red, in: TOY_BOX}",
                 "{id: RED_BALL, type: Ball, colour: red, in: RED_BALL}")
