@@ -25,7 +25,7 @@ from reasoner.relations import (
     pick_support,
     support_pairs,
 )
-from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_LIST, restorable, saved_as
+from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_MAP, restorable, saved_as
 
 RelationPair = tuple[str, str]
 """What a subject is related to: a (relation, object) pair, e.g. ("isOn", "KITCHEN_TABLE"); the
@@ -50,7 +50,7 @@ class FactModel:
     support: np.ndarray = saved_as(ARRAY)  # (N,) the body each rests on, -1 for none
     container: np.ndarray = saved_as(ARRAY)  # (N,) its innermost container, -1 for none
     room: np.ndarray = saved_as(ARRAY)  # (N,) its room (index into layout.room_names), -1
-    next_to: list[set[int]] = saved_as(SET_LIST)
+    next_to: dict[int, set[int]] = saved_as(SET_MAP)  # only bodies that have neighbours
     facts: list[tuple[RelationPair, ...]] = saved_as(LIST)
     started: bool = saved_as(KEEP)
 
@@ -61,8 +61,8 @@ class FactModel:
         self.support = np.full(n, -1)
         self.container = np.full(n, -1)
         self.room = np.full(n, -1)
-        self.next_to = [set() for _ in range(n)]
-        self.facts = [() for _ in range(n)]
+        self.next_to = {}
+        self.facts = [()] * n
         self.started = False
 
     def refresh(self, pose: np.ndarray, present: np.ndarray,
@@ -98,16 +98,17 @@ class FactModel:
         for i, j in zip(near.tolist(), neighbour.tolist(), strict=True):
             new_sets[i].add(j)
         for i, new in new_sets.items():
-            old = self.next_to[i]
+            old = self.next_to.pop(i, set())
             for j in new - old:
                 if j not in new_sets and layout.is_object[j]:
-                    self.next_to[j].add(i)
+                    self.next_to.setdefault(j, set()).add(i)
                     touched.add(j)
             for j in old - new:
                 if j not in new_sets:
-                    self.next_to[j].discard(i)
+                    self._forget_neighbour(j, i)
                     touched.add(j)
-            self.next_to[i] = new
+            if new:
+                self.next_to[i] = new
         changed_subjects = set()
         for i in touched:
             facts = self._facts_of(i, present)
@@ -116,13 +117,20 @@ class FactModel:
                 changed_subjects.add(i)
         return changed_subjects
 
+    def _forget_neighbour(self, i: int, j: int) -> None:
+        neighbours = self.next_to.get(i)
+        if neighbours is not None:
+            neighbours.discard(j)
+            if not neighbours:
+                del self.next_to[i]
+
     def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
         layout = self.layout
         affected = set(moved.tolist())
         refer = np.isin(self.support, moved) | np.isin(self.container, moved)
         affected.update(np.flatnonzero(refer).tolist())
         for i in moved.tolist():
-            affected.update(self.next_to[i])
+            affected.update(self.next_to.get(i, ()))
         candidates = np.flatnonzero(present & layout.is_object)
         if len(candidates):
             world = Arrangement(layout, pose, present)
@@ -145,7 +153,7 @@ class FactModel:
             facts.append(("isIn", names[self.container[i]]))
         if self.room[i] >= 0:
             facts.append(("isIn", self.layout.room_names[self.room[i]]))
-        facts.extend(("isNextTo", names[j]) for j in self.next_to[i])
+        facts.extend(("isNextTo", names[j]) for j in self.next_to.get(i, ()))
         return tuple(sorted(facts))
 
     @property

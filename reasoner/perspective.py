@@ -23,6 +23,7 @@ from reasoner.restorable import (
     MAPPING,
     SET,
     STATE,
+    Saved,
     restorable,
     restore_state,
     save_state,
@@ -39,8 +40,9 @@ class BelievedWorld:
         layout: the bodies' constants.
         true_pose: the true poses ``(N, 4)`` at the start (furniture is taken from it).
         config: the thresholds.
-        furniture_facts: the facts of a world holding only the furniture at ``true_pose``
-            (`furniture_only`): every human starts from them, so they are computed once.
+        furniture_facts: the saved facts of a world holding only the furniture at
+            ``true_pose`` (`furniture_only`): every human starts from them, so they are
+            computed once.
 
     What was last written to her graph and what is still to be refreshed or written are part
     of her state: without them, the first update after a restore would write (or skip) other
@@ -60,14 +62,14 @@ class BelievedWorld:
     _unwritten: set[int] = saved_as(SET)  # facts changed since the last hand-over
 
     def __init__(self, name: str, layout: Layout, true_pose: np.ndarray, config: GeometryConfig,
-                 furniture_facts: FactModel) -> None:
+                 furniture_facts: Saved) -> None:
         self.name = name
         self.layout = layout
         self.config = config
         self.pose = true_pose.copy()
         self.present = ~layout.is_object
         self.model = FactModel(layout, config)
-        restore_state(self.model, save_state(furniture_facts))  # a copy
+        restore_state(self.model, furniture_facts)
         self.written = {}
         self.known_furniture = np.zeros(len(layout), dtype=bool)
         self._changed = set()
@@ -131,12 +133,12 @@ class BelievedWorld:
         return self.model.facts[i]
 
 
-def furniture_only(layout: Layout, true_pose: np.ndarray, config: GeometryConfig) -> FactModel:
-    """The facts of a world that holds the furniture at its true pose and no object: where
-    every human's world starts."""
+def furniture_only(layout: Layout, true_pose: np.ndarray, config: GeometryConfig) -> Saved:
+    """The saved facts of a world that holds the furniture at its true pose and no object:
+    where every human's world starts."""
     model = FactModel(layout, config)
     model.refresh(true_pose, ~layout.is_object)
-    return model
+    return save_state(model)
 
 
 def _apply_rigid(pose: np.ndarray, indices: list[int], old: np.ndarray, new: np.ndarray) -> None:

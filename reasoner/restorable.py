@@ -90,10 +90,7 @@ OPTIONAL_SET = CopyRule(save=lambda value: None if value is None else frozenset(
 """A set of immutable values, or None."""
 SET_MAP = CopyRule(save=lambda value: {k: frozenset(v) for k, v in value.items()},
                    thaw=lambda saved: {k: set(v) for k, v in saved.items()})
-"""A dict of sets of immutable values."""
-SET_LIST = CopyRule(save=lambda value: tuple(frozenset(s) for s in value),
-                    thaw=lambda saved: [set(s) for s in saved])
-"""A list of sets of immutable values (one per body)."""
+"""A dict of sets of immutable values (a body's neighbours, what each human was told)."""
 LIST = CopyRule(save=tuple, thaw=list)
 """A list of immutable values."""
 MAPPING = CopyRule(save=dict, thaw=dict)
@@ -196,6 +193,6 @@ STATE_MAP = CopyRule(save=lambda value: {k: save_state(v) for k, v in value.item
 
 __all__ = [
     "ARRAY", "ARRAY_MAP", "CONSTANT", "COUNTER", "KEEP", "LIST", "MAPPING", "OPTIONAL_SET",
-    "SET", "SET_LIST", "SET_MAP", "STATE", "STATE_MAP", "CopyRule", "Saved", "copy_rule",
+    "SET", "SET_MAP", "STATE", "STATE_MAP", "CopyRule", "Saved", "copy_rule",
     "frozen_copy", "restorable", "restore_state", "save_state", "saved_as",
 ]
