@@ -23,7 +23,7 @@ written, so a field that expects a name can take ``NO`` or ``ON`` literally.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import yaml
@@ -34,6 +34,10 @@ from scenarios.errors import Problem, ScenarioError
 
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 _STR_TAG = "tag:yaml.org,2002:str"
+_PLAIN_VALUE_TAGS = frozenset(f"tag:yaml.org,2002:{name}"
+                              for name in ("bool", "int", "float", "null", "timestamp"))
+"""The tags YAML 1.1 gives plain scalars besides str: SafeConstructor makes a value of each
+directly."""
 
 YamlParser = Literal["auto", "libyaml", "python"]
 """Which composer reads a file: libyaml's when PyYAML has it ("auto"), or the one named."""
@@ -76,6 +80,11 @@ class YMap:
 
     entries: tuple[YEntry, ...]
     line: int
+    _by_key: dict[str, YEntry] = field(init=False, repr=False, compare=False)
+    """The entries by key (the validators look keys up a hundred thousand times a file)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_by_key", {entry.key: entry for entry in self.entries})
 
     def get(self, key: str) -> YNode | None:
         """The value of a key, or None when it is absent."""
@@ -84,10 +93,7 @@ class YMap:
 
     def entry(self, key: str) -> YEntry | None:
         """The entry of a key (with the key's line), or None when it is absent."""
-        for entry in self.entries:
-            if entry.key == key:
-                return entry
-        return None
+        return self._by_key.get(key)
 
     def value_line(self, key: str) -> int:
         """The line of a key's value (the mapping's line when the key is absent)."""
@@ -104,7 +110,7 @@ class YMap:
         return [entry.key for entry in self.entries]
 
     def __contains__(self, key: object) -> bool:
-        return any(entry.key == key for entry in self.entries)
+        return key in self._by_key
 
 
 YNode = YScalar | YList | YMap
@@ -190,6 +196,8 @@ class _Converter:
 
     def convert(self, node: Node, path: str) -> YNode:
         line = node.start_mark.line + 1
+        if isinstance(node, ScalarNode):  # contains nothing, so cannot contain itself
+            return self._scalar(node, path, line)
         if id(node) in self._active:
             self.report(line, path, "recursive alias: a node cannot contain itself")
             return YScalar(None, "", line)
@@ -197,12 +205,10 @@ class _Converter:
         try:
             if isinstance(node, MappingNode):
                 return self._mapping(node, path, line)
-            if isinstance(node, SequenceNode):
-                return YList(
-                    tuple(self.convert(item, f"{path}[{i}]") for i, item in enumerate(node.value)),
-                    line,
-                )
-            return self._scalar(node, path, line)
+            return YList(
+                tuple(self.convert(item, f"{path}[{i}]") for i, item in enumerate(node.value)),
+                line,
+            )
         finally:
             self._active.discard(id(node))
 
@@ -211,7 +217,10 @@ class _Converter:
         if node.tag == _STR_TAG:  # what SafeConstructor makes of it, without its bookkeeping
             return YScalar(node.value, node.value, line, plain)
         try:
-            value = self._constructor.construct_object(node, deep=True)
+            if node.tag in _PLAIN_VALUE_TAGS:  # construct_object's cache and recursion guard
+                value = self._constructor.yaml_constructors[node.tag](self._constructor, node)
+            else:  # are for collections; any other tag still goes through it
+                value = self._constructor.construct_object(node, deep=True)
         except yaml.YAMLError as error:
             reason = getattr(error, "problem", None) or str(error)
             self.report(line, path, f"invalid value: {reason}")
