@@ -118,15 +118,16 @@ class SceneSpec:
         rooms = [room.name for room in self.rooms]
         if not rooms:
             raise ReasonerError("scene.rooms: expected at least one room")
+        known = set(rooms)  # looked up per door and per piece of furniture
         for door in self.doors:
             for room in door.rooms:
-                if room not in rooms:
+                if room not in known:
                     raise UnknownNameError("room in door", room, rooms)
         for body in self.bodies:
             if body.kind == "furniture":
                 if body.room is None:
                     raise ReasonerError(f"bodies.{body.name}.room: furniture needs a room")
-                if body.room not in rooms:
+                if body.room not in known:
                     raise UnknownNameError(f"room of {body.name}", body.room, rooms)
         if sum(1 for agent in self.agents if agent.is_robot) > 1:
             raise ReasonerError("scene.agents: expected at most one robot")

@@ -67,12 +67,14 @@ def generate_walls(
     12
     """
     edges = [edge for room in rooms for edge in _edges(room, wall_height)]
+    by_room: dict[str, list[_Edge]] = {}
+    for edge in edges:
+        by_room.setdefault(edge.room, []).append(edge)
     for door in doors:
         hit = False
         height = door.height if door.height is not None else door_height
-        for edge in edges:
-            if edge.room not in door.rooms:
-                continue
+        # only its rooms' walls: looking at every wall for every door was quadratic in rooms
+        for edge in (e for room in dict.fromkeys(door.rooms) for e in by_room.get(room, ())):
             across, along = door.at_xy[1 - edge.axis], door.at_xy[edge.axis]
             if abs(across - edge.coord) <= thickness / 2 + _EPS and (
                 edge.start - _EPS <= along <= edge.end + _EPS
