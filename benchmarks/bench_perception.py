@@ -29,18 +29,43 @@ The pure-Python backend (trimesh's ``ray_triangle``) is 100-1000x slower: its fi
 only timed up to 100 objects (10 with ``--quick``); beyond, the state is built with embree and
 the backend switched (`GeometricReasoner.set_ray_backend`) before the timed updates.
 
+- ``perception_restore``: `GeometricReasoner.restore` of a snapshot taken before the timed
+  updates, after an update (``after_update``) and again at once (``nothing_moved``): the world
+  reset a simulation makes before every dialogue.
+
+Then the world build at scale, each run in a fresh process so that its peak RSS is the build's::
+
+    {"name": "world_build", "objects": 10000, "humans": 10, "yaml_parser": "libyaml",
+     "wall_s": ..., "load_s": ..., "situation_s": ..., "peak_rss_mb": ..., "meets_target": ...}
+
+A generated kitchen scenario (kitchens.py: 100 objects a kitchen) is written to a file, then
+timed from the file to a `Situation` after its first perception: `load_scenario` (YAML with
+lines, validation) and `Situation` (knowledge base, reasoner, first update). ``wall_s`` is the
+median over runs, ``peak_rss_mb`` the largest (imports included: ``imports_rss_mb`` is what the
+process held before the build). 100, 1,000 and 10,000 objects show that it grows linearly; the
+target (10,000 objects x 10 humans under 10 s and 600 MB) is checked on libyaml's YAML, and the
+pure-Python YAML composer is timed beside it.
+
 Usage: ``python benchmarks/bench_perception.py [--quick]`` (``--quick``: 10 and 100 objects,
-fewer runs).
+fewer runs, one world build per size).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import resource
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import yaml
+from kitchens import kitchen_scenario
 
 from kb import KnowledgeBase
 from ontology import load_domain
@@ -207,11 +232,112 @@ def bench(domain: Domain, objects: int, backend: str, runs: int, seed: int,
     return rows
 
 
+def bench_restore(domain: Domain, objects: int, runs: int, seed: int) -> dict:
+    """Time `GeometricReasoner.restore` after an update, and when nothing moved since."""
+    rng = np.random.default_rng(seed)
+    r, furniture, names = build(domain, objects, "auto", rng)
+    r.update(0, "start")
+    snapshot = r.snapshot()
+    after, unmoved = [], []
+    for step in range(1, runs + 1):
+        wander(r, furniture, rng)
+        scatter(r, names[int(rng.integers(len(names)))], furniture, rng)
+        r.update(step, "a dialogue moves things")
+        start = time.perf_counter()
+        r.restore(snapshot)
+        after.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        r.restore(snapshot)
+        unmoved.append(time.perf_counter() - start)
+    item = {"name": "perception_restore", "objects": objects, "humans": len(HUMANS),
+            "after_update_median_s": statistics.median(after),
+            "nothing_moved_median_s": statistics.median(unmoved), "runs": runs}
+    print(json.dumps(item), flush=True)
+    return item
+
+
+@dataclass(frozen=True)
+class Target:
+    """The world build the issue asks for: 10,000 objects x 10 humans, from the file to the
+    first perception in under 10 s and 600 MB."""
+
+    objects: int = 10_000
+    humans: int = 10
+    wall_s: float = 10.0
+    peak_rss_mb: float = 600.0
+
+
+TARGET = Target()
+
+
+def build_world(path: Path, yaml_parser: str) -> dict:
+    """In this (fresh) process: the scenario file to a `Situation` after its first perception.
+
+    Imports come first and are not timed; the peak RSS is the process's, imports included.
+    """
+    from scenarios.format.context import LoaderConfig
+    from scenarios.world import Situation, load_scenario
+
+    imports_rss = _peak_rss_mb()
+    start, cpu = time.perf_counter(), time.process_time()
+    scenario = load_scenario(path, config=LoaderConfig(yaml_parser=yaml_parser))
+    loaded = time.perf_counter()
+    Situation(scenario)
+    end = time.perf_counter()
+    return {"wall_s": end - start, "cpu_s": time.process_time() - cpu, "load_s": loaded - start,
+            "situation_s": end - loaded, "peak_rss_mb": _peak_rss_mb(),
+            "imports_rss_mb": imports_rss}
+
+
+def _peak_rss_mb() -> float:
+    """This process's peak resident set size. Linux's VmHWM belongs to the process image, so a
+    child started by a big benchmark process does not report its parent's peak (getrusage's
+    ru_maxrss carries it across exec); elsewhere, ru_maxrss."""
+    status = Path("/proc/self/status")
+    if status.exists():
+        for line in status.read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024  # kB
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB on Linux, B on macOS
+
+
+def bench_world_build(objects: int, humans: int, yaml_parser: str, runs: int,
+                      folder: Path) -> dict:
+    """Build the generated kitchens ``runs`` times, each in a fresh process."""
+    path = folder / f"kitchens_{objects}_{humans}.yaml"
+    if not path.exists():
+        path.write_text(kitchen_scenario(objects, humans), encoding="utf-8")
+    samples = []
+    for _ in range(runs):
+        child = subprocess.run(
+            [sys.executable, __file__, "--build-world", str(path), "--yaml-parser", yaml_parser],
+            check=True, capture_output=True, text=True)
+        samples.append(json.loads(child.stdout.strip().splitlines()[-1]))
+    item: dict = {"name": "world_build", "objects": objects, "humans": humans,
+                  "yaml_parser": yaml_parser, "runs": runs}
+    for key in ("wall_s", "cpu_s", "load_s", "situation_s"):
+        item[key] = statistics.median(s[key] for s in samples)
+    item["median_s"] = item["wall_s"]
+    item["peak_rss_mb"] = max(s["peak_rss_mb"] for s in samples)
+    item["imports_rss_mb"] = max(s["imports_rss_mb"] for s in samples)
+    if (objects, humans) == (TARGET.objects, TARGET.humans):
+        item["target"] = {"wall_s": TARGET.wall_s, "peak_rss_mb": TARGET.peak_rss_mb}
+        item["meets_target"] = (item["wall_s"] < TARGET.wall_s
+                                and item["peak_rss_mb"] < TARGET.peak_rss_mb)
+    print(json.dumps(item), flush=True)
+    return item
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="10 and 100 objects, fewer runs")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--build-world", type=Path, help=argparse.SUPPRESS)  # a child's work
+    parser.add_argument("--yaml-parser", default="auto", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.build_world is not None:
+        print(json.dumps(build_world(args.build_world, args.yaml_parser)), flush=True)
+        return 0
     domain = load_domain("flat")
     sizes = (10, 100) if args.quick else (10, 100, 1000)
     backends = ["python"]
@@ -236,6 +362,13 @@ def main(argv: list[str] | None = None) -> int:
                "cpu_median_s": target["cpu_median_s"] if target else None,
                "ok": bool(target and target["median_s"] < 0.010)}
     print(json.dumps(summary), flush=True)
+    bench_restore(domain, 100, 50 if args.quick else 200, args.seed)
+    parsers = ["libyaml", "python"] if yaml.__with_libyaml__ else ["python"]
+    with tempfile.TemporaryDirectory() as folder:
+        for objects in (100, 1_000, TARGET.objects):
+            for yaml_parser in parsers:
+                bench_world_build(objects, TARGET.humans, yaml_parser,
+                                  1 if args.quick else 3, Path(folder))
     return 0
 
 
