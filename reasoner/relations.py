@@ -1,4 +1,4 @@
-"""isOn, isIn and isNextTo from poses: vectorised predicates over rows x columns of bodies.
+"""isOn, isIn and isNextTo from poses: vectorised predicates over pairs of bodies near each other.
 
 The same code computes the robot's true facts and each human's facts from her *believed* poses
 (SPARK's approach), so her facts stay as consistent as the robot's. Definitions (DESIGN.md):
