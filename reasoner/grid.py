@@ -40,11 +40,12 @@ def overlapping_pairs(row_lo: np.ndarray, row_hi: np.ndarray, col_lo: np.ndarray
     ([0], [0])
     """
     if len(row_lo) * len(col_lo) <= ALL_PAIRS:
-        overlap = np.ones((len(row_lo), len(col_lo)), dtype=bool)
+        every = np.ones((len(row_lo), len(col_lo)), dtype=bool)
         for axis in range(2):  # not one (R, C, 2) test: all() over an axis of 2 is slow
-            overlap &= row_lo[:, None, axis] <= col_hi[None, :, axis]
-            overlap &= col_lo[None, :, axis] <= row_hi[:, None, axis]
-        return np.nonzero(overlap)
+            every &= row_lo[:, None, axis] <= col_hi[None, :, axis]
+            every &= col_lo[None, :, axis] <= row_hi[:, None, axis]
+        k, j = np.nonzero(every)
+        return k, j
     k, j = _grid_candidates(row_lo, row_hi, col_lo, col_hi)
     overlap = np.ones(len(k), dtype=bool)
     for axis in range(2):
@@ -94,5 +95,5 @@ def _cells(lo: np.ndarray, hi: np.ndarray, origin: np.ndarray, cell: float,
 
 def _ranks(count: np.ndarray) -> np.ndarray:
     """``0 .. count[i] - 1`` for every i, concatenated."""
-    total = int(count.sum())
-    return np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+    ranks: np.ndarray = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    return ranks

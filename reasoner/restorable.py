@@ -34,7 +34,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar, dataclass_transform
+from typing import Any, TypeVar, cast, dataclass_transform
 
 import numpy as np
 
@@ -126,7 +126,7 @@ def restorable(cls: type[_T]) -> type[_T]:
     """
     part = dataclasses.dataclass(eq=False, repr=False, slots=True)(cls)
     rules = {}
-    for item in dataclasses.fields(part):
+    for item in dataclasses.fields(cast(Any, part)):
         rule = copy_rule(item)
         if rule is None:
             raise TypeError(f"{cls.__name__}.{item.name}: a field of a restorable part needs a "
