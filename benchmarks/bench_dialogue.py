@@ -5,7 +5,7 @@ Prints one JSON line per case::
 
     {"name": "turn_ba-hdc", "objects": 12, "median_s": ..., "p99_s": ..., "runs": ...}
 
-for the bundled flat (12 objects, the false-belief situation of issue 3) and for a generated
+for the bundled flat (12 objects, its false-belief situation) and for a generated
 flat with 200 objects, for each handcrafted policy and for both pooled (``turn``). Each
 dialogue starts afresh (`DialogueManager.start` re-reads the knowledge base), so the figures
 include the KB queries of a dialogue's first turns, not only warm caches. The false beliefs are
@@ -19,8 +19,8 @@ dialogue, greeting included) and ``full_gcs`` (full collections of the garbage c
 during the case: each pauses the whole process for tens of ms and lands in some turn's p99).
 
 ``--clock cpu`` times with `time.process_time` (the CPU time of this process), less noisy on
-a shared machine than the default wall clock. Exit code 1 when the flat misses the targets of
-issue 3 (median < 10 ms, p99 < 50 ms per turn), scripted or simulated.
+a shared machine than the default wall clock. Exit code 1 when the flat misses the targets
+(median < 10 ms, p99 < 50 ms per turn), scripted or simulated.
 
 Usage: ``python benchmarks/bench_dialogue.py [--quick] [--clock wall|cpu]``
 """
@@ -180,7 +180,7 @@ def line(name: str, objects: int, times: list[float]) -> dict[str, object]:
 
 
 def meets_targets(result: dict[str, object]) -> bool:
-    """Issue 3: median < 10 ms and p99 < 50 ms per turn."""
+    """The targets: median < 10 ms and p99 < 50 ms per turn."""
     return result["median_s"] < 0.010 and result["p99_s"] < 0.050  # type: ignore[operator]
 
 

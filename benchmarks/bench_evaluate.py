@@ -1,4 +1,4 @@
-"""Wall time of the default ``bahis evaluate flat`` (issue 5: under five minutes on two cores).
+"""Wall time of the default ``bahis evaluate flat`` (target: under five minutes on two cores).
 
 Runs `scenarios.experiment.evaluate` with its defaults (5 seeds, 500 test dialogues per
 configuration, the error-rate sweep, learning curves to 150 training dialogues) on 2 workers and

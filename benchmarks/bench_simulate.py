@@ -11,7 +11,7 @@ multiplied by the number of workers, i.e. what long runs approach. A ``breakdown
 one dialogue's time between the dialogue manager (``respond``/``start``: belief update, policy,
 generation), the execution in the world (fission and perception), the world reset, and the rest
 (simulated user, channel, task sampling), with the manager's per-turn latency (median, p99).
-The last line checks the acceptance of issue 4 (>= 100 dialogues per second with 2 workers).
+The last line checks the target: >= 100 dialogues per second with 2 workers.
 
 Usage: ``python benchmarks/bench_simulate.py [--dialogues N] [--policy P] [--quick]``
 """

@@ -5,7 +5,7 @@ counters along its long walls holding cups and bowls, a dining table with plates
 cupboard and an open drawer with one thing each; the humans spread over the kitchens, each
 facing into hers; the robot in the first. Everything is a class of the bundled ``kitchen``
 ontology (ontology/data/kitchen.ttl), so the file loads with `scenarios.load_scenario` like any
-hand-written scenario (spec/scenario.md).
+hand-written scenario.
 
 >>> text = kitchen_scenario(objects=120, humans=2)
 >>> text.count("type: KitchenRoom"), text.count(", on: ") + text.count(", in: ")

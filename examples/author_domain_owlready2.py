@@ -9,7 +9,7 @@ Run it (no Java needed; owlready2 only writes the file)::
 
     python examples/author_domain_owlready2.py workshop.owl
 
-Two owlready2 traps avoided here (see LIBRARIES.md): ``save(format="turtle")`` writes an empty
+Two owlready2 traps avoided here: ``save(format="turtle")`` writes an empty
 file, so the domain is saved as RDF/XML; and a functional property gets a plain value, never a
 list.
 """

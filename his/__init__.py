@@ -12,9 +12,9 @@ KB with its caches (``matching``), the belief and its update (``belief``), the s
 (``summary``), summary actions with the compatibility test and mapping (``actions``), the
 policy interface and registry (``policy``), the handcrafted rules (``handcrafted``), the
 manager (``manager``), its config (``config``); the language helper's ``acts``, ``lexicon``,
-``parser``, ``generator``, ``gesture``; the learnt policies of issue 5 (``learnt``, ``ktd``).
+``parser``, ``generator``, ``gesture``; the learnt policies (``learnt``, ``ktd``).
 
-Where the mechanics deviate from spec/dialogue.md, the module says why: the object identity
+Where the mechanics deviate from HIS as published (Young et al. 2010), the module says why: the object identity
 slot and the identity rule (``taskmodel``, ``matching``); split priors, smoothing, per-item ε,
 acceptance without a "yes", a uniform act-type prior (``belief``); b(top) over goals and the
 user-view p-status when divergent (``summary``).

@@ -2,7 +2,7 @@
 
 A policy picks a *summary* action (`his.summary.SUMMARY_ACTIONS`); `admissible` rejects those
 the top hypotheses cannot support, and `Mapper.act` turns the chosen one into a system act by
-the heuristics of HIS (Young et al. 2010, spec/dialogue.md).
+the heuristics of HIS (Young et al. 2010).
 
 System acts, in the notation of his/acts.py (``object`` names an individual):
 

@@ -1,6 +1,6 @@
 """The HIS belief: hypotheses (partition, last user act, history) and their update.
 
-One turn (spec/dialogue.md, Young et al. 2010):
+One turn (Young et al. 2010):
 
 1. **Split.** Every value the system's last act proposed and every value any reading of the
    user's turn mentions splits each partition that does not decide it. The two halves share
@@ -13,7 +13,7 @@ One turn (spec/dialogue.md, Young et al. 2010):
    sibling pair by sibling pair, least believed first, back into the partition they were split
    from. The cost of a turn is bounded by the caps, however long the dialogue.
 
-Deviations from spec/dialogue.md, and why:
+Deviations from the published HIS, and why:
 
 - The user-act type prior P(type(u′)|type(a_m)) is uniform: the parser's confidences already
   rank the readings of one turn, and the consistency of a reading's type with the system act

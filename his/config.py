@@ -1,6 +1,6 @@
 """Configuration of the dialogue manager: one frozen dataclass, validated on construction.
 
-Every number that shapes a dialogue lives here, not in module constants (STYLE.md), so an
+Every number that shapes a dialogue lives here, not in module constants, so an
 experiment can state exactly which manager it ran and two managers with equal configs behave
 identically. The handcrafted rules' thresholds are part of it because the rules and the belief
 they read are tuned together: a threshold on b(top) means nothing without the ε and the pruning
@@ -50,7 +50,7 @@ class DialogueConfig:
             surplus is folded into the best hypothesis of the same partition, so no partition
             loses its support and no belief mass is lost.
         epsilon: P(u|p) of one user-act item inconsistent with a partition (the M of
-            spec/dialogue.md, per item): how often a user says something contrary to her goal.
+            the HIS observation model, per item): how often a user says something contrary to her goal.
         prior_smoothing: weight of the uniform "ontology volume" in a partition's prior,
             mixed with the share of the robot's objects that match it, so a description the
             robot's model does not match (a false belief) keeps some mass.

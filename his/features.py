@@ -1,4 +1,4 @@
-"""Features of the linear Q-function: one block per summary action (spec/dialogue.md).
+"""Features of the linear Q-function: one block per summary action.
 
 φ(s,a) puts a state feature vector ψ(s) in the block of action a and zeros in the others, so
 Q(s,a) = θ_aᵀψ(s): each summary action has its own weights over the same description of the

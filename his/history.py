@@ -1,4 +1,4 @@
-"""The grounding history of a hypothesis (Young et al. 2010, spec/dialogue.md).
+"""The grounding history of a hypothesis (Young et al. 2010).
 
 Each node of the goal tree (here: each slot of a partition) carries a grounding state driven
 deterministically by the pair (system act, user act):

@@ -1,6 +1,6 @@
 """What the dialogue manager needs from a knowledge base: the typed seam between `his` and `kb`.
 
-The manager sees the world only through the knowledge base (DESIGN.md), so that the same code
+The manager sees the world only through the knowledge base, so that the same code
 runs on the simulated flat and on a robot whose KB is fed by real perception. These protocols
 name exactly the part of `kb.KnowledgeBase` it reads and writes, in two layers:
 

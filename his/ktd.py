@@ -6,7 +6,7 @@ Gaussian belief θ ~ N(θ̄, P). Each SARSA transition (s, a, r, s′, a′) is 
     r = θᵀh + noise,   h = φ(s,a) − γφ(s′,a′)   (h = φ(s,a) when the dialogue ended),
 
 and a Kalman filter updates the belief. For a linear Q the unscented transform of KTD is exact,
-so the update is the closed form of spec/dialogue.md:
+so the update is in closed form:
 
     r̂ = θ̄ᵀh,  P_r = hᵀPh + P_n,  K = Ph / P_r,  θ̄ ← θ̄ + K(r − r̂),  P ← P − P_r KKᵀ,
 

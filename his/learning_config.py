@@ -1,11 +1,11 @@
 """Configuration of online policy learning: one frozen dataclass, validated on construction.
 
-Everything that shapes what a learnt policy learns lives here (STYLE.md point 2): the Kalman
+Everything that shapes what a learnt policy learns lives here: the Kalman
 Temporal Differences filter (Geist & Pietquin 2010), the Bonus-Greedy exploration that reads
 its uncertainty, and the feature grid the linear value function is built on. A saved policy
 stores this config (`as_dict`) so that `load` rebuilds exactly the learner that was trained.
 
-The defaults are those of the literature where it gives one (spec/dialogue.md):
+The defaults are those of the literature where it gives one:
 
 * ``prior_variance`` σ₀² = 10, the prior P₀ = σ₀²I of the reference KTD code: wide enough that
   the first rewards (−1 per turn, +20 on success) move θ̄ freely.
@@ -23,7 +23,7 @@ The defaults are those of the literature where it gives one (spec/dialogue.md):
   leave β₀ to be tuned; 1 is the observation noise's standard deviation, the scale below which
   a difference in Q is not worth a turn.
 * ``rbf_grid`` 5 and ``rbf_sigma`` 1/4: the 5×5 grid of Gaussian radial basis functions on
-  (b(top), b(second)) with σ = 1/4 of spec/dialogue.md, centres at 0, 1/4, …, 1.
+  (b(top), b(second)) with σ = 1/4, centres at 0, 1/4, …, 1.
 
 ``pd_floor`` and ``pd_check_every`` govern the guard that keeps P symmetric positive-definite
 (see `his.ktd`).

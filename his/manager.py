@@ -12,7 +12,7 @@ an inform) and she accepts it, the manager updates her graph through `kb.tell` (
 "told"): the robot informed her, so she now believes it.
 
 The three steps `observe`, `admissible` and `perform` are public, so a learning environment
-(issue 5) can put its own agent between them; `respond` is the three in a row with the policy.
+(the Gymnasium one) can put its own agent between them; `respond` is the three in a row with the policy.
 
 The task model and the lexicon are read from the KB once, at construction: rebuild the manager
 when individuals are added. `start` (a new dialogue) and `refresh` check whether the dynamic
@@ -110,7 +110,7 @@ class SystemTurn:
     done: bool = False
 
     def as_json(self) -> dict[str, object]:
-        """The ``chat --json`` object of spec/interfaces.md."""
+        """The ``chat --json`` object (docs/cli.md)."""
         return {
             "turn": self.turn,
             "summary_action": self.summary_action,

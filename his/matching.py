@@ -2,8 +2,8 @@
 
 HIS's "database" is the robot's graph: a partition's *p-status* says whether its description
 matches no object, one or several there, and splitting a partition shares its belief by the
-number of objects each half matches (spec/dialogue.md). The d-status matches the same
-description in the user's graph as well (DESIGN.md: SPARQL matching in both views).
+number of objects each half matches. The d-status matches the same
+description in the user's graph as well (SPARQL matching in both views).
 
 Three ways to match:
 
@@ -420,7 +420,7 @@ class Matcher:
         says per object whether it matches in the robot's graph, in hers, or in both.
 
         Her effective view: her own beliefs for the things she holds beliefs about; for the
-        others (an object she never perceived is not a divergence, spec/interfaces.md) the
+        others (an object she never perceived is not a divergence) the
         robot's facts, since she would accept them. When the description gives a location,
         an object she does not know is only a candidate if none she knows fits: "the book on
         my bedside table" is the one she saw there, not one put there since that she has

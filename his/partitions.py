@@ -1,4 +1,4 @@
-"""Partitions of the user-goal space (Young et al. 2010, spec/dialogue.md).
+"""Partitions of the user-goal space (Young et al. 2010).
 
 A partition is a set of user goals, written as the conjunction of the splits that carved it out
 of the root ("any goal"): ``task=BringTask ∧ type=Book ∧ isOn=BEDSIDE_TABLE ∧ object≠RED_BOOK``.

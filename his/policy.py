@@ -6,7 +6,7 @@ summary actions (the compatibility test's output), return one of them. The regis
 names to factories by import path, loaded on first use (like rdflib's plugins), so adding a
 policy is one line here and no module is imported before it is asked for; an unknown name
 raises with a did-you-mean suggestion. ``"learnt"`` and ``"ba-learnt"`` are the KTD-SARSA
-policies of issue 5 (his/learnt.py).
+policies (his/learnt.py).
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ POLICIES: Mapping[str, tuple[str, str, Mapping[str, object]]] = MappingProxyType
         "ba-hdc": (
             "his.handcrafted", "HandcraftedPolicy", MappingProxyType({"belief_aware": True})
         ),
-        # KTD-SARSA (issue 5, his/learnt.py): fresh with rng=..., or loaded with path=...
+        # KTD-SARSA (his/learnt.py): fresh with rng=..., or loaded with path=...
         "learnt": ("his.learnt", "build_learnt_policy", MappingProxyType({"belief_aware": False})),
         "ba-learnt": (
             "his.learnt", "build_learnt_policy", MappingProxyType({"belief_aware": True})

@@ -9,7 +9,7 @@ elsewhere cannot run code) with three members:
 * ``mean``: θ̄, float64, shape (n,);
 * ``covariance``: P, float64, shape (n, n).
 
-It stores what rebuilds the policy (STYLE.md point 8): the learning config, from which the
+It stores what rebuilds the policy: the learning config, from which the
 feature map is rebuilt, and the weights with their uncertainty, so that training can even be
 resumed; and the summary-space signature it was trained on, because weights are meaningless
 on another summary space: a policy trained on one scenario runs on any scenario of the same

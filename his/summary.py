@@ -1,7 +1,7 @@
 """The summary space: what a policy sees of the belief, and which actions it chooses among.
 
 HIS policies do not act on the full belief (partitions are open-ended) but on a small summary
-(Young et al. 2010, spec/dialogue.md):
+(Young et al. 2010):
 
 - ``b_top``, ``b_second``: the belief of the two best goals (continuous; see below);
 - ``last_user_act``: the act type of the top hypothesis's last user act (``none`` before the
@@ -18,7 +18,7 @@ HIS policies do not act on the full belief (partitions are open-ended) but on a 
   them. Both views come from one query across the robot's and her graph
   (`kb.KnowledgeBase.match_views`), which says per object where it matches.
 
-Deviations from spec/dialogue.md:
+Deviations from the published HIS:
 
 - ``b_top`` and ``b_second`` are the beliefs of the two best *goals*, a goal being the
   partitions that ask for the same command about the same objects (the same matches in the
@@ -32,7 +32,7 @@ Deviations from spec/dialogue.md:
   on the top partition, so classic dialogues get the same p-status with and without belief
   awareness (tests/his/test_manager.py checks whole dialogues are identical).
 
-`SummaryState.vector` and `SUMMARY_SIGNATURE` are the contract with learnt policies (issue 5):
+`SummaryState.vector` and `SUMMARY_SIGNATURE` are the contract with learnt policies:
 a policy file stores the signature it was trained on and refuses another one.
 """
 

@@ -1,7 +1,7 @@
 """The task model: which slots a user goal has and which values each slot takes.
 
 Everything comes from the `Domain` and the knowledge base, nothing from code, so a new
-ontology plugs in unchanged (spec/ontology.md, /tmp/bahis_his.md):
+ontology plugs in unchanged (docs/ontology.md):
 
 - ``task``: the commands, the subclasses of ``bahis:Task`` (``BringTask``, ``MoveTask`` and any
   domain specialisation of them). What a command *does* is the core vocabulary's business: a

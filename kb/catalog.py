@@ -54,7 +54,7 @@ class Catalog:
         self._class_by_iri = {str(c.iri): c for c in domain.classes.values()}
         self._folded: dict[str, str] = {}
         """Upper-cased name -> the name declared under it, for the only-by-case check (looked
-        up, not compared with every earlier name: that scan took 12 s at 5,000 objects).
+        up, not compared with every earlier name: that scan was quadratic).
         A name enters at declaration, before the knowledge base commits its entry, so a hit is
         confirmed against `names` (a failed write leaves no entry)."""
 

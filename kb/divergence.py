@@ -1,6 +1,6 @@
 """Where a human's beliefs differ from the robot's: SPARQL across the graphs, then pairing.
 
-Semantics (spec/interfaces.md): only subjects the human *holds a belief about* count (she has
+Semantics (docs/beliefs.md): only subjects the human *holds a belief about* count (she has
 a spatial fact or a withdrawal marker about it); an object she never perceived is not a
 divergence. Per (human, subject, relation) the query computes the two set differences: the
 robot's values she lacks and her values the robot lacks. `pair_values` then puts one value of
@@ -31,15 +31,11 @@ Two plans, one result (the tests compare the stores on random histories):
   differs from the robot's: one hashed MINUS over one triple per pair. The two set
   differences are then computed per candidate in a ``LATERAL`` block, which Oxigraph
   evaluates with ``?g`` and ``?s`` bound (index lookups on the subject).
-  Why: Oxigraph costs ~0.3-0.5 us per quad a pattern produces, so any query that compares
-  every fact exceeds 10 ms at 1000 objects x 5 humans (15,000 facts of hers): on this
-  2-core machine (CPU time, 2026-12-12) merely counting her facts took 6 ms; her side alone
-  11 ms as MINUS (isOn alone: 3 ms as MINUS, 14 ms as FILTER NOT EXISTS, 11 ms as
-  OPTIONAL/!BOUND); the robot's side, even with a materialised known-subject marker, 30 ms
-  as MINUS, 27 ms as FILTER NOT EXISTS, 31 ms as OPTIONAL/!BOUND. With the digests: the
-  candidates 3 ms as MINUS (7 ms as FILTER NOT EXISTS, 18 ms as OPTIONAL/!BOUND), the
-  differences of 588 candidates 10-11 ms more (MINUS in the LATERAL block; 14 ms as
-  FILTER NOT EXISTS).
+  Why: Oxigraph's cost grows with every quad a pattern produces, so any query that compares
+  every fact of every human is slow at 1000 objects x 5 humans, whatever its form (MINUS,
+  FILTER NOT EXISTS, OPTIONAL/!BOUND); comparing one digest per subject first, then only
+  the candidates' facts, is several times faster. The measurements of each form are on the
+  performance page (docs/performance.md, "Why the code is shaped as it is").
 - rdflib memory (`reference_query`): the plain comparison of every fact (correlated
   FILTER NOT EXISTS, which rdflib's nested-loop evaluator runs fastest), with the known-subject
   test on the facts themselves. It ignores the digests, so comparing the stores checks them.
@@ -83,7 +79,7 @@ class Divergence:
     agent_value: str | None
 
     def as_dict(self) -> dict[str, str | None]:
-        """The JSON object of ``bahis divergence --json`` (spec/interfaces.md)."""
+        """The JSON object of ``bahis divergence --json`` (docs/cli.md)."""
         return {
             "agent": self.agent,
             "subject": self.subject,
@@ -191,16 +187,15 @@ def digest_query(
         graphs: the humans' graphs, every subject of theirs (the full query) ...
         pairs: ... or only these ``(human graph, subject)`` pairs (the refresh after changes).
         every_human: ``graphs`` are all the humans' graphs, i.e. every graph holding digests
-            but the robot's: one scan of the digests then (measured 2.9 ms instead of 3.9 ms
-            for a VALUES block over 5 graphs at 1000 objects).
+            but the robot's: one scan of the digests then (faster than a VALUES block over
+            the graphs).
 
     The digest test: over whole graphs a MINUS, hashed once over the robot's digests; over a
     few pairs a correlated FILTER NOT EXISTS, since Oxigraph evaluates MINUS's right side in
-    full (measured: 40 ms vs 0.3 ms for 5 subjects among 1000 x 5 humans). The set
-    differences run in a LATERAL block per candidate pair, where a MINUS is evaluated with
-    ``?g`` and ``?s`` bound, i.e. one index lookup (the whole query: 13 ms for 588
-    candidates at 1000 x 5; 17 ms with FILTER NOT EXISTS there, and OPTIONAL/!BOUND was
-    slower than MINUS too).
+    full (two orders of magnitude slower for a few subjects). The set differences run in a
+    LATERAL block per candidate pair, where a MINUS is evaluated with ``?g`` and ``?s``
+    bound, i.e. one index lookup (FILTER NOT EXISTS and OPTIONAL/!BOUND were slower there;
+    docs/performance.md has the figures).
     """
     d, relations = iri(digest), ", ".join(iri(p) for p in spatial)
     if not relations:
@@ -242,7 +237,7 @@ def reference_query(
             the subject (the spatial relations and ``bahis:withdrawnBelief``).
         graphs: the humans' graphs (a VALUES block binds ``?g`` together with ``?p``); None
             leaves ``?g`` and ``?s`` to initial bindings, one pair at a time (one fixed
-            text, parsed once: rdflib takes ~0.1 s to parse a new divergence query).
+            text, parsed once: rdflib parses a new divergence query slowly).
     """
     spatial = list(spatial)
     if not spatial:

@@ -1,6 +1,6 @@
 """The named graphs of the dataset and the static triples that go into them.
 
-spec/interfaces.md fixes the graphs: ``urn:bahis:graph:static`` (the ontology, and every
+The dataset has these graphs: ``urn:bahis:graph:static`` (the ontology, and every
 individual's types, static attributes and words, perceived or not), ``urn:bahis:graph:robot``
 (the robot's dynamic facts) and ``urn:bahis:graph:agent:ID`` (what one human believes). The
 knowledge base adds ``urn:bahis:graph:provenance`` for the belief records, so an exported
@@ -55,7 +55,7 @@ def individual_triples(
     """Static triples of one individual: materialised types, attribute values, words.
 
     The first label is the ``rdfs:label`` (the word the robot says), the others
-    ``skos:altLabel`` (words it understands), as spec/ontology.md asks of every term.
+    ``skos:altLabel`` (words it understands), as the ontology conventions ask of every term.
     """
     triples: list[Triple] = [(iri, RDF.type, c) for c in type_closure(cls)]
     triples += [(iri, attribute, value) for attribute, value in attributes]

@@ -684,7 +684,7 @@ class KnowledgeBase:
     def _select_pairs(self, pairs: list[tuple[str, str]]) -> list[Row]:
         """Divergence rows of a few (human graph, subject) pairs, the way the store is fast:
         one query for all of them on Oxigraph; on rdflib one fixed query evaluated per pair
-        (a new text would cost rdflib ~0.1 s to parse)."""
+        (rdflib parses a new text slowly)."""
         if self._backend.hash_joins:
             return self._backend.select(digest_query(DIGEST, self._spatial_iris(), pairs=pairs))
         query = self._divergence_cache.get(())

@@ -8,7 +8,7 @@ graph, which everyone shares; the relations to landmarks come from that agent's 
 
 `views_query` matches one description in the robot's view and in a human's at once, and says
 per thing where it matches (`MatchSide`): the dialogue manager's d-status, whether what she
-describes is what the robot sees (DESIGN.md), is one query across the two graphs.
+describes is what the robot sees, is one query across the two graphs.
 """
 
 from __future__ import annotations

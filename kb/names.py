@@ -2,8 +2,8 @@
 
 Every name a caller passes (an individual, an agent, a landmark) is resolved here to a known
 entry before anything reaches a query: an unknown or misspelt name raises `UnknownNameError`
-with a suggestion, so a typo never becomes a new individual or a new agent graph (the
-KnowledgeCore pitfall STYLE.md warns about), and nothing raw is ever pasted into SPARQL.
+with a suggestion, so a typo never becomes a new individual or a new agent graph (a
+pitfall of KnowledgeCore), and nothing raw is ever pasted into SPARQL.
 """
 
 from __future__ import annotations

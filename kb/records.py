@@ -31,7 +31,7 @@ class Fact(NamedTuple):
     """One dynamic fact ``(subject, relation, object)`` in local names.
 
     A tuple, so ``json.dumps`` writes it as the ``["RED_BOOK", "isOn", "KITCHEN_TABLE"]`` the
-    ``facts --json`` shape of spec/interfaces.md asks for.
+    ``facts --json`` shape asks for (docs/cli.md).
     """
 
     subject: str

@@ -4,9 +4,9 @@ Both stores hold one `rdflib.Dataset` (so the rest of rdflib's tooling works on 
 each runs the knowledge base's queries and writes the way that is fast on it:
 
 - ``"memory"``: rdflib's memory store; SPARQL texts are parsed once and kept (rdflib parses
-  slowly, DESIGN.md), writes are plain ``add``/``remove``.
+  slowly), writes are plain ``add``/``remove``.
 - ``"oxigraph"``: Oxigraph through oxrdflib (``Dataset(store=OxigraphStore(...))``), in memory
-  or on disk. Queries go to the Oxigraph store as strings (LIBRARIES.md: a prepared rdflib
+  or on disk. Queries go to the Oxigraph store as strings (a prepared rdflib
   query on this store silently falls back to rdflib's slow evaluator), results come back as
   Oxigraph terms without rdflib's conversion, and a write is one SPARQL update (one
   transaction).
@@ -55,7 +55,7 @@ _PREPARED_CACHE_SIZE = 512
 def rdflib_quiet() -> Iterator[None]:
     """Silence exactly the DeprecationWarnings rdflib 7.6 raises from its own internals.
 
-    LIBRARIES.md: ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
+    ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
     warn about rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
     nothing about them. Every other warning still reaches the user.
     """

@@ -6,7 +6,7 @@ written, in one store transaction, and a subject whose facts did not change reco
 provenance and notifies nobody (the reasoner re-perceives the same objects many times a
 second). The mirror is rebuilt from the store whenever a dataset is opened or imported.
 
-Semantics (spec/interfaces.md, DESIGN.md):
+Semantics (docs/beliefs.md):
 - an update *replaces* every fact of each listed subject in that graph, so a functional
   relation (``isOn``) is replaced, never accumulated, and a subject's withdrawal markers go;
 - each fact is also written with its implied super-properties (``isOn`` -> ``oro:isAt``);

@@ -17,7 +17,7 @@ class BahisError(Exception):
 
 
 class OntologyError(BahisError, ValueError):
-    """An ontology file is unreadable or violates the conventions of spec/ontology.md."""
+    """An ontology file is unreadable or violates the ontology conventions (docs/ontology.md)."""
 
 
 class UnknownNameError(BahisError, KeyError):

@@ -5,7 +5,7 @@ who wants OWL's inferences (types from property domains, classes defined by equi
 consistency check asks for HermiT. owlready2 is imported here only, when asked, and Java is
 looked for then: a missing Java is a clear error on use, never on import.
 The merged graph is handed to owlready2 as N-Triples in a temporary directory (owlready2's
-Turtle writer produces empty files, see LIBRARIES.md), in a private ``World`` so no state is
+Turtle writer produces empty files), in a private ``World`` so no state is
 shared between calls.
 """
 

@@ -1,4 +1,4 @@
-"""Checking a domain ontology against the conventions of spec/ontology.md.
+"""Checking a domain ontology against the ontology conventions (docs/ontology.md).
 
 People author domains by hand or in Protégé and the rest of bahis trusts the `Domain` blindly,
 so every violation is reported here at once, each naming the file and the term, with what to do:

@@ -1,6 +1,6 @@
 """The framework's own vocabulary as namespace objects.
 
-Only core terms live here (spec/ontology.md): the bundled core ontology defines them, and a
+Only core terms live here: the bundled core ontology defines them, and a
 misspelt term fails loudly at import time instead of silently creating a new IRI. Nothing of
 any particular domain (books, tables, colours) belongs in this module.
 """
@@ -16,7 +16,7 @@ AGENT_GRAPH_PREFIX = "urn:bahis:graph:agent:"
 
 
 def agent_graph(agent_id: str) -> URIRef:
-    """The named graph holding what one human believes (spec/interfaces.md)."""
+    """The named graph holding what one human believes: ``urn:bahis:graph:agent:ID``."""
     return URIRef(AGENT_GRAPH_PREFIX + agent_id)
 
 

@@ -1,6 +1,6 @@
 """Every threshold of the geometric reasoner, in one frozen, serialisable dataclass.
 
-The defaults are the reference values of SPARK/TOASTER (DESIGN.md, Geometry): a 5 cm tolerance
+The defaults are the reference values of SPARK/TOASTER: a 5 cm tolerance
 for isOn, a 120 degree view cone reaching 8 m, reachability within 1 m. Making them fields rather
 than module constants lets an experiment sweep them and a saved run record them.
 """
@@ -50,7 +50,7 @@ class GeometryConfig:
         carry_contents: moving a support or container moves what rests on / in it, in the true
             world and in a human's believed world.
         open_container_reveals: what is in an open container is seen whenever the container is
-            (spec/scenario.md: an open container hides nothing that can be seen when it can).
+            (an open container hides nothing that can be seen when it can).
         humans_know_furniture: every human perceives every piece of furniture at the first update
             (furniture does not move, people know their home); otherwise only when she sees it.
         agent_room_facts: the robot's graph also says which room each agent is in.

@@ -3,7 +3,7 @@
 - *Perceived*: every object she sees or reaches now, every object she moved herself, and every
   object just moved that she saw at the moment it was moved (at the previous update, which the
   caller runs after every event) or that was put on or in something she can see now
-  (spec/scenario.md: who perceives an event is whoever, at that moment, can see the object or
+  (docs/scenario-format.md: who perceives an event is whoever, at that moment, can see the object or
   the place it is put; watching the robot take the book away tells her where it went).
 - *Withdrawn*: an object she believes to be at a place she can see now (its believed box's
   sample points are in view and not occluded in the true scene) that is not there. A closed

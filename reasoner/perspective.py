@@ -1,6 +1,6 @@
 """One human's believed world: the poses she believes objects to have, and the facts that follow.
 
-SPARK's approach (DESIGN.md): keep each human's *believed poses* and compute her facts from them
+SPARK's approach: keep each human's *believed poses* and compute her facts from them
 with the same geometry as the robot's, so her facts are as consistent as the robot's. Furniture is
 part of every believed world at its true pose (it does not move); an object is in her world only
 once she perceived it, was told about it or had a belief injected, and leaves it when she sees that

@@ -1,6 +1,6 @@
 """First hits of many rays at once, on embree or on trimesh's pure-Python intersector.
 
-Line of sight needs the *distance* of the first hit and *what* was hit (LIBRARIES.md: trimesh's
+Line of sight needs the *distance* of the first hit and *what* was hit (trimesh's
 ``intersects_any`` treats rays as infinite lines, true whenever anything lies anywhere along
 them). Each soup's ``intersects_first`` gives the first triangle; the distance comes from the
 triangle's plane, in float64 (embree works in float32); the face -> body map says what was hit.
@@ -152,7 +152,7 @@ class RayCaster:
     """Casts batches of rays into a *cold* soup (everything, rebuilt rarely) and a *hot* soup
     (the bodies changed since the cold one was built, rebuilt when they change).
 
-    Building an embree scene costs about 0.6 us per triangle in embreex, so rebuilding everything
+    Building an embree scene costs time per triangle in embreex, so rebuilding everything
     because one cup moved would dominate an update. Instead the moved body's old triangles stay
     in the cold soup, marked stale: a ray whose first cold hit is stale is cast again from just
     past that hit, until it hits something current or nothing; its new triangles are in the hot

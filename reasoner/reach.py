@@ -3,7 +3,7 @@
 The agent is a thin vertical capsule along the body axis, from near the floor to the shoulders
 (head height - 0.2 m): reaching 1 m from that axis covers a table top at arm's length and an object
 on the floor in front of the feet. FCL objects are created once and moved with ``setTransform``
-(LIBRARIES.md: ``CollisionManager.min_distance_single`` rebuilds its geometry at every call, 20x
+(``CollisionManager.min_distance_single`` rebuilds its geometry at every call, 20x
 slower). A vectorised bound on the distance between the axis and each thing's bounding sphere
 settles most pairs without calling FCL at all.
 """

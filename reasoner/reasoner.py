@@ -517,8 +517,8 @@ class GeometricReasoner:
         differs from what it last wrote). Restoring twice is the same as once, and a snapshot
         can be restored any number of times (it is never changed).
 
-        Cheap, since a simulation resets the world before each dialogue (on the flat: about
-        0.1 ms when nothing moved, 0.15-0.2 ms after a dialogue): every field is copied back by
+        Cheap, since a simulation resets the world before each dialogue (a fraction of a
+        dialogue turn on the flat, docs/performance.md): every field is copied back by
         its rule, the ray soups of the snapshot are used again as they are (no embree scene is
         built), and the FCL reach model, which wraps external objects, is told only the bodies
         and agents whose pose differs from the snapshot's.

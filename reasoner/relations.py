@@ -1,7 +1,7 @@
 """isOn, isIn and isNextTo from poses: vectorised predicates over pairs of bodies near each other.
 
 The same code computes the robot's true facts and each human's facts from her *believed* poses
-(SPARK's approach), so her facts stay as consistent as the robot's. Definitions (DESIGN.md):
+(SPARK's approach), so her facts stay as consistent as the robot's. Definitions:
 
 - isOn(A, B): A's centre is over B's top footprint and ``|A.zmin - B.zmax| < on_tolerance_m``
   (and A's bottom is above B's middle); of several candidates the closest in z (then the

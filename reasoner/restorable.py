@@ -141,8 +141,8 @@ def _compile(rules: dict[str, CopyRule]
              ) -> tuple[Callable[[Any], Saved], Callable[[Any, Saved], None]]:
     """Straight-line save and restore functions for one class's saved fields: what a loop over
     the rules would do, without its per-field lookups and calls. Measured on the flat (81
-    saved fields): a restore took 40 us more as a loop; it runs before every simulated
-    dialogue. The generated code reads ``part.f = thaw_f(saved_f)`` per field."""
+    saved fields): a loop made every restore measurably slower, and one runs before every
+    simulated dialogue. The generated code reads ``part.f = thaw_f(saved_f)`` per field."""
     env: dict[str, Any] = {}
     saves, restores = [], []
     for name, rule in rules.items():

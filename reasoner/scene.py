@@ -53,7 +53,7 @@ _BOX_FACES = np.array([[1, 3, 0], [4, 1, 0], [0, 3, 2], [2, 4, 0], [1, 7, 3], [5
 def box_soup(centres: np.ndarray, sizes: np.ndarray) -> TriangleSoup:
     """Axis-aligned boxes ``(B, 3)`` centres and sides as one soup of walls and floors: the
     triangles trimesh.creation.box would make, bit for bit, but for all boxes at once (a
-    trimesh per box took 1.6 s for the 1,200 walls and floors of 100 rooms)."""
+    trimesh per box is far slower for the walls and floors of many rooms)."""
     corners = (_BOX_CORNERS - 0.5)[None, :, :] * sizes[:, None, :] + centres[:, None, :]
     faces = _BOX_FACES[None, :, :] + 8 * np.arange(len(centres))[:, None, None]
     return TriangleSoup(corners.reshape(-1, 3), faces.reshape(-1, 3),
@@ -118,7 +118,7 @@ class SceneGeometry:
     def _mesh(self, i: int, open_: bool) -> trimesh.Trimesh:
         """Body ``i``'s local mesh, open or closed. Built once per distinct shape, not per body
         (never changed afterwards): a kitchen's thousands of cups share three meshes, where
-        building one per body took 3 ms each (10 s at 3,000 objects)."""
+        building one per body made the world build slow at thousands of objects."""
         key = (self.bodies[i].shape, open_)
         mesh = self._meshes.get(key)
         if mesh is None:

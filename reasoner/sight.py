@@ -226,7 +226,7 @@ class Sight:
     def _container_rules(self, seen: np.ndarray, holder: np.ndarray,
                          open_: np.ndarray) -> np.ndarray:
         """Nothing in a closed container is seen; with ``open_container_reveals``, what is in an
-        open container is seen when the container is (spec/scenario.md)."""
+        open container is seen when the container is."""
         seen = seen & ~self.hidden
         if self.config.open_container_reveals:
             inside = (holder >= 0) & ~self.hidden

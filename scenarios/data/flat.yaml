@@ -22,7 +22,7 @@
 name: flat-swap
 ontology: flat
 
-# Default shapes per class (an extension of spec/scenario.md): objects without their own shape.
+# Default shapes per class (see docs/scenario-format.md, shapes): objects without their own shape.
 shapes:
   Book: {box: [0.2, 0.15, 0.04]}
   Mug: {cylinder: {radius: 0.04, height: 0.1}}

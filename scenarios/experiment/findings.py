@@ -1,9 +1,9 @@
 """The study's figures, its three findings tested on our numbers, and the evaluate JSON.
 
-`STUDY` holds Table 7.1 of the reference study (spec/experiment.md). `findings` tests the
+`STUDY` holds Table 7.1 of the reference study. `findings` tests the
 study's three findings as hypotheses on an `scenarios.experiment.run.EvaluationResult`, each with
 the numbers behind it and a status (``reproduced``, ``partly reproduced``, ``not reproduced``);
-`acceptance` checks issue 5's acceptance criteria the same way (the learning curves included).
+`acceptance` checks the learning criteria the same way (the learning curves included).
 
 Comparisons are *paired*: two configurations met the same test dialogues (same seed and index:
 the same task and user profile), so the difference of their rewards is taken dialogue by
@@ -298,7 +298,7 @@ def findings(result: EvaluationResult) -> list[Finding]:
 
 
 def curve_checks(result: EvaluationResult) -> list[Finding]:
-    """Issue 5's learning-curve criteria: BA-LEARNT reaches BA-HDC's Avg.R within the protocol's
+    """The learning-curve criteria: BA-LEARNT reaches BA-HDC's Avg.R within the protocol's
     dialogues (median over seeds), and approaches the oracle with longer training."""
     checks: list[Finding] = []
     if "BA-LEARNT" not in result.curves or "BA-HDC" not in result.main:
@@ -350,7 +350,7 @@ def curve_checks(result: EvaluationResult) -> list[Finding]:
 
 
 def acceptance(result: EvaluationResult) -> list[Finding]:
-    """Issue 5's acceptance criteria, tested (the learnt-vs-handcrafted one is finding 3)."""
+    """The learning criteria, tested (the learnt-vs-handcrafted one is finding 3)."""
     checks: list[Finding] = []
     if "BA-LEARNT" in result.main and "LEARNT" in result.main:
         d = _pair(result, "BA-LEARNT", "LEARNT", "fb")

@@ -10,7 +10,7 @@ simulated dialogue of `scenarios.simulation.runner` is exposed through Gymnasium
 - **action mask**: the compatibility test (`DialogueManager.admissible`), as ``action_masks()``
   (booleans, the sb3-contrib convention) and ``info["action_mask"]`` (int8, the form
   ``Discrete.sample(mask=...)`` takes);
-- **reward** (spec/experiment.md): −1 per system turn, +20 on the step that ends the dialogue
+- **reward**: −1 per system turn, +20 on the step that ends the dialogue
   with exactly the user's command executed, so an episode's return is the dialogue's reward of
   `scenarios.simulation.metrics.RewardConfig`.
 

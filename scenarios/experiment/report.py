@@ -275,7 +275,7 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
     parts = [
         f"# bahis evaluation: {result.scenario}",
         "",
-        f"Protocol (spec/experiment.md): for each of {c.seeds} training seeds "
+        f"Protocol: for each of {c.seeds} training seeds "
         f"({', '.join(map(str, c.seed_list))}), LEARNT and BA-LEARNT learnt online from "
         f"scratch by KTD-SARSA with Bonus-Greedy exploration: {c.classic} classic dialogues, "
         f"then {c.adaptation} adaptation dialogues (classic for LEARNT, false-belief for "
@@ -318,7 +318,7 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
         parts += [_finding_md(f"{i}.", f), ""]
     checks = acceptance(result)
     if checks:
-        parts += ["## Learning and the other acceptance checks (issue 5)", ""]
+        parts += ["## Learning and the other acceptance checks", ""]
         for f in checks:
             parts += [_finding_md("-", f), ""]
     if CONTROL in result.main:

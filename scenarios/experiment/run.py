@@ -1,4 +1,4 @@
-"""The experiment of spec/experiment.md (``bahis evaluate``): Table 7.1 reproduced at scale.
+"""The experiment (``bahis evaluate``, docs/experiment.md): Table 7.1 reproduced at scale.
 
 For each training seed, LEARNT and BA-LEARNT are learnt online from scratch with the study's
 protocol (`scenarios.experiment.training`: 40 classic dialogues, then 20 adaptation dialogues, with
@@ -71,7 +71,7 @@ def evaluate(
     progress: bool = True,
     mp_context: str = "spawn",
 ) -> EvaluationResult:
-    """Run the experiment of spec/experiment.md.
+    """Run the experiment (docs/experiment.md).
 
     Args:
         scenario: a bundled name (``"flat"``), a scenario file, or a loaded `Scenario`.
@@ -120,7 +120,7 @@ def evaluate(
 def quick_config(seconds_budget: float = 90.0, workers: int = 2) -> EvaluationConfig:
     """The parameters of `quick_evaluation`: 3 seeds, the protocol's 60 training dialogues,
     no error-rate sweep, a short curve (0, 20, 40, 60); test dialogues sized to the budget
-    (240 per configuration at 90 s: about 25 s on two idle cores, 55 s on two loaded ones).
+    (240 per configuration at the default budget; docs/performance.md gives its wall time).
     The sizes, hence the numbers, depend on the budget only, never on the machine's speed."""
     if not isinstance(seconds_budget, (int, float)) or seconds_budget <= 0:
         raise EvaluationError(f"seconds budget must be > 0, got {seconds_budget!r}")

@@ -1,6 +1,6 @@
 """Online training of the learnt policies (``bahis train``): KTD-SARSA from scratch.
 
-The study's protocol (spec/experiment.md): a fresh LEARNT or BA-LEARNT policy learns online,
+The study's protocol (docs/experiment.md): a fresh LEARNT or BA-LEARNT policy learns online,
 with Bonus-Greedy exploration, from **40 classic dialogues, then 20 adaptation dialogues**
 (classic tasks for LEARNT, false-belief tasks for BA-LEARNT) with the two **expert** simulated
 users (`scenarios.simulation.profiles.EXPERT_PROFILES`, used in turn). `FBSchedule` says which
@@ -202,7 +202,7 @@ def experiment_ktd_config(**changes: Any) -> KTDConfig:
     σ_Q under the prior, keeps the bonus of a fresh action near β/2 and makes it fall off
     quickly (β·σ/β₀) once an action has been tried a few times; β = 50, 2.5 times the success
     reward, makes a fresh action worth trying against one known to succeed. Both stay within
-    what spec/dialogue.md asks (β on the scale of the rewards; β₀ left to tuning by the KTD
+    what KTD-SARSA's authors advise (β on the scale of the rewards; β₀ left to tuning by the KTD
     papers); nothing about the simulated users was changed.
 
     γ = 1: a dialogue is an episode of a few turns whose length the −1 per turn already

@@ -2,7 +2,7 @@
 
 The file is read with line numbers kept (`scenarios.format.yaml_lines`), its ontology is loaded
 (``ontology:`` is a bundled name or a path relative to the file), and every section is checked
-against spec/scenario.md and the domain. Every problem is located as
+against the scenario format (docs/scenario-format.md) and the domain. Every problem is located as
 ``FILE:LINE: field.path: message``; `validate_scenario` returns them all, `load_scenario`
 raises the first (in file order) as a `ScenarioError`.
 

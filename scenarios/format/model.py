@@ -1,4 +1,4 @@
-"""A parsed, validated scenario: frozen dataclasses that mirror spec/scenario.md.
+"""A parsed, validated scenario: frozen dataclasses that mirror the scenario format.
 
 `scenarios.load_scenario` builds these from a YAML file; the world, the geometric reasoner's
 scene and the knowledge base are built from them, never from the YAML. Every definition keeps

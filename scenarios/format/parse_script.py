@@ -1,5 +1,5 @@
 """What happens and what is wanted: ``events``, ``beliefs`` and ``tasks`` of a scenario file
-(spec/scenario.md, "Events", "Injected beliefs", "Tasks").
+(docs/scenario-format.md, "Events", "Injected beliefs", "Tasks").
 
 Each event is one mapping with exactly one action key (``move``, ``look``, ``place``, ``swap``,
 ``open``, ``close``, ``tell``) and that action's options. Every reference is checked against

@@ -1,5 +1,5 @@
 """The place and its inhabitants: ``shapes``, ``rooms``, ``doors``, ``furniture``, ``objects``
-and ``agents`` of a scenario file (spec/scenario.md, "Geometry" and "Agents").
+and ``agents`` of a scenario file (docs/scenario-format.md).
 
 Each reader checks one section against the spec and the ontology and returns the definitions it
 could build; problems go to the shared `Context`. Geometry is checked as far as a person would

@@ -8,8 +8,8 @@ aliases and non-name keys are reported as problems; ``<<`` merge keys work as in
 mapping's own keys override merged ones).
 
 The nodes come from libyaml's composer (``yaml.CSafeLoader``) when PyYAML was built with it:
-its nodes carry the same start marks, tags and styles as the pure-Python composer's, 6 times
-faster (a 10,000-object scenario: 9 s in pure Python); without libyaml, or with
+its nodes carry the same start marks, tags and styles as the pure-Python composer's, several
+times faster on large scenarios; without libyaml, or with
 ``parser="python"``, the pure-Python composer does it. The trees are the same; a syntax error
 is located at the same line, in libyaml's words.
 

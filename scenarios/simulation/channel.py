@@ -1,8 +1,8 @@
 """The error channel: what the robot's speech and gesture recognition make of a user's turn.
 
 A simulated user's true act goes through a noisy channel that returns what a recogniser and a
-semantic parser would: an N-best list of user acts with normalised confidences (spec/dialogue.md,
-after PyDial's benchmarks). At semantic error rate ``e``:
+semantic parser would: an N-best list of user acts with normalised confidences (after
+PyDial's benchmarks). At semantic error rate ``e``:
 
 - the list has 1 to ``max_nbest`` (<= 5) entries, their number drawn uniformly;
 - with probability ``1 − e`` the top entry is the true act; otherwise it is a confusion of it

@@ -1,6 +1,6 @@
 """Reward and metrics with confidence intervals.
 
-Reward (spec/experiment.md): −1 per system turn, +20 when the robot executes exactly the user's
+Reward (docs/experiment.md): −1 per system turn, +20 when the robot executes exactly the user's
 command (right object, right destination); 0 otherwise (a wrong execution, the user giving up,
 the turn cap, a goodbye).
 

@@ -1,7 +1,7 @@
 """Simulated user profiles: how a user speaks, not what she wants.
 
 The reference study had six real users who differed in how they talked to the robot; the
-experiment (spec/experiment.md) replaces them with six simulated profiles that vary the same
+experiment (docs/experiment.md) replaces them with six simulated profiles that vary the same
 dimensions: how much a user says at once, whether she points, how she answers confirmations, how
 patient she is, and how readily she accepts that her belief was wrong. Two further "expert"
 profiles behave consistently (every random choice made the same way, a low error rate) for
@@ -136,7 +136,7 @@ EXPERT_PROFILES: tuple[UserProfile, ...] = (
     UserProfile("expert-b", first_items=3, items_per_turn=3, reference="attributes",
                 affirm_items=True, patience=6, p_revise=1.0, error_rate=0.05),
 )
-"""The two consistent training users (issue 5): no random choices, a low error rate."""
+"""The two consistent training users: no random choices, a low error rate."""
 
 PROFILES: dict[str, UserProfile] = {p.name: p for p in (*TEST_PROFILES, *EXPERT_PROFILES)}
 

@@ -354,7 +354,7 @@ def long_lived_heap() -> Iterator[None]:
     """Keep what exists now out of the garbage collector while the block runs.
 
     A played world is ~10^5 long-lived objects that every full collection would scan again
-    (40-120 ms pauses, the p99 of a simulated turn); frozen, collections only look at what each
+    (pauses that set the p99 of a simulated turn); frozen, collections only look at what each
     dialogue allocates. Unfrozen at the end, so a process that builds many runners one after
     another (tests, notebooks, the experiment's jobs) gets their memory back.
     """
@@ -418,7 +418,7 @@ class SimulationResult:
         return self.dialogues / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
     def as_json(self, extended: bool = False) -> dict[str, object]:
-        """The ``simulate --json`` document of spec/interfaces.md::
+        """The ``simulate --json`` document (docs/cli.md)::
 
             {"policy", "dialogues", "avg_reward", "avg_length", "success_rate",
              "by_task": {"classic": {...}, "fb": {...}}}

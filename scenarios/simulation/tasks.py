@@ -1,7 +1,7 @@
 """Tasks of simulated dialogues: what a user wants, and whether her belief about it is false.
 
 A task is a command a user wants executed: ``bring`` an object to her, or ``move`` it to a
-place. Whether it is *false-belief* (FB) is not chosen but observed (spec/scenario.md): a task is
+place. Whether it is *false-belief* (FB) is not chosen but observed: a task is
 FB when, at dialogue start, the user's belief about the task object diverges from the robot's
 (`kb.divergences`), and *classic* otherwise. `TaskSampler` therefore draws tasks from three pools
 of the world as it stands after the scenario's event script:

@@ -1,16 +1,15 @@
 """The shipped text stands on its own: README.md and docs/ link only to files of the repository,
 name only files that exist, refer to nothing outside it (contract notes, design notes, issue
-numbers), and every API page documents names that exist.
-
-The same references in the code's docstrings and comments are reported (a warning in the test
-summary), not failed on yet.
+numbers), and every API page documents names that exist. The shipped code (docstrings,
+comments, the texts it writes such as report.md) and data files do not either, and carry no
+timing figures outside the benchmarks: those belong to the benchmarks' output and to
+docs/performance.md.
 """
 
 from __future__ import annotations
 
 import importlib
 import re
-import warnings
 from pathlib import Path
 
 import pytest
@@ -24,8 +23,15 @@ OUTSIDE = re.compile(
 )
 """What only the team's own notes outside the repository (or its tracker) could explain."""
 
-DATED_TIMING = re.compile(r"\b20\d\d-\d\d-\d\d\b|\b\d+(?:\.\d+)?\s?(?:ms|µs)\b")
-"""A date, or a duration in ms/µs: measurements belong to the benchmarks' output."""
+DATED_TIMING = re.compile(
+    r"\b20\d\d-\d\d-\d\d\b|\b\d+(?:\.\d+)?\s?(?:ms|µs|us)\b"
+    r"|\b(?:took|takes|take|costs?|about|~)\s*~?\d+(?:\.\d+)?\s?(?:s|seconds|min|minutes)\b"
+    r"|\b\d+(?:\.\d+)?\s?s (?:wall|on (?:this|two|a|the)\b)",
+    re.IGNORECASE,
+)
+"""A date, or a duration (in ms/µs, or seconds something took): measurements belong to the
+benchmarks' output and docs/performance.md. Durations that are parameters ("a 0.3 s window",
+"a 90 s budget") do not match."""
 
 REPO_PATH = re.compile(r"`((?:[\w.-]+/)+[\w.-]+\.(?:py|md|ttl|yaml|yml|toml|rq))`")
 """A path in backticks (``examples/kitchen.yaml``): it must exist in the repository."""
@@ -124,32 +130,52 @@ def test_api_pages_document_names_that_exist(page: str, identifier: str):
 
 
 def shipped_code_references() -> tuple[list[str], list[str]]:
-    """``file:line: text`` of the code's references outside the repository, and of its dated
-    timing figures (for the report below)."""
+    """``file:line: text`` of the shipped code's and data's references outside the repository,
+    and of its timing figures outside the benchmarks."""
     outside, timings = [], []
     for package in SHIPPED_CODE:
-        for path in sorted((ROOT / package).rglob("*.py")):
+        for path in sorted((ROOT / package).rglob("*")):
+            if path.suffix not in (".py", ".ttl", ".yaml", ".yml", ".json", ".rq", ".html"):
+                continue
             for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
                 where = f"{_relative(path)}:{n}: {line.strip()}"
                 if OUTSIDE.search(line):
                     outside.append(where)
                 if DATED_TIMING.search(line) and package not in MEASURING_CODE:
                     timings.append(where)
-    for path in sorted((ROOT / "ontology" / "data").glob("*.ttl")) + sorted(
-            (ROOT / "scenarios" / "data").glob("*.yaml")) + sorted(
-            (ROOT / "examples").glob("*.yaml")):
-        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-            if OUTSIDE.search(line):
-                outside.append(f"{_relative(path)}:{n}: {line.strip()}")
     return outside, timings
 
 
-def test_report_references_in_the_code():
-    """Not a failure yet: the code's docstrings and comments still cite the team's notes."""
-    outside, timings = shipped_code_references()
-    if outside:
-        warnings.warn(f"{len(outside)} lines of shipped code refer outside the repository or to "
-                      "issue numbers:\n" + "\n".join(outside), stacklevel=1)
-    if timings:
-        warnings.warn(f"{len(timings)} lines of shipped code carry dates or timings:\n"
-                      + "\n".join(timings), stacklevel=1)
+def test_shipped_code_refers_to_nothing_outside_the_repository():
+    """Docstrings, comments, generated texts (report.md) and data-file headers say the thing
+    itself or point to a page of docs/, never to the team's notes or an issue number."""
+    outside, _ = shipped_code_references()
+    assert not outside, (f"{len(outside)} lines of shipped code refer outside the repository "
+                         "or to issue numbers:\n" + "\n".join(outside))
+
+
+def test_shipped_code_carries_no_timing_figures():
+    """A figure in a docstring goes stale silently; the benchmarks print theirs and
+    docs/performance.md records why the code is shaped as it is."""
+    _, timings = shipped_code_references()
+    assert not timings, (f"{len(timings)} lines of shipped code carry dates or timings:\n"
+                         + "\n".join(timings))
+
+
+@pytest.mark.parametrize("line, expected", [
+    ("see spec/scenario.md", True), ("(issue 5)", True), ("issues #12", True),
+    ("DESIGN.md, Geometry", True), ("the ../shared notes", True),
+    ("see docs/scenario-format.md", False), ("tissue 5 boxes", False),
+])
+def test_outside_pattern(line: str, expected: bool):
+    assert bool(OUTSIDE.search(line)) is expected
+
+
+@pytest.mark.parametrize("line, expected", [
+    ("a restore took 40 us more", True), ("it takes 41 s on two cores", True),
+    ("1.07 ms on this machine", True), ("(CPU time, 2026-12-12)", True),
+    ("about 25 s on two idle cores", True), ("a 0.3 s window", False),
+    ("240 per configuration at 90 s", False), ("within 1 m", False),
+])
+def test_timing_pattern(line: str, expected: bool):
+    assert bool(DATED_TIMING.search(line)) is expected

@@ -7,7 +7,7 @@ Two language models, chosen by `RecognitionConfig.language_model`:
   back-off mass), every other word the parser knows added as a unigram, and a pronunciation
   dictionary of exactly those words taken from the CMU dictionary pocketsphinx ships. So a new
   ontology gets its recogniser with no code; it is regenerated whenever a recogniser is built
-  (about 0.2 s), never cached on disk.
+  (quickly), never cached on disk.
 - ``"generic"``: pocketsphinx's general US English model and full dictionary, the baseline.
 
 A word the dictionary lacks is spelt with an apostrophe where one makes it known ("dont" ->
