@@ -14,7 +14,7 @@ policy interface and registry (``policy``), the handcrafted rules (``handcrafted
 manager (``manager``), its config (``config``); the language helper's ``acts``, ``lexicon``,
 ``parser``, ``generator``, ``gesture``; the learnt policies (``learnt``, ``ktd``).
 
-Where the mechanics deviate from HIS as published (Young et al. 2010), the module says why: the object identity
+Where the mechanics deviate from HIS as published, the module says why: the object identity
 slot and the identity rule (``taskmodel``, ``matching``); split priors, smoothing, per-item ε,
 acceptance without a "yes", a uniform act-type prior (``belief``); b(top) over goals and the
 user-view p-status when divergent (``summary``).

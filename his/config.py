@@ -49,8 +49,9 @@ class DialogueConfig:
         max_hypotheses: the cap on hypotheses (partition x last user act x history); the
             surplus is folded into the best hypothesis of the same partition, so no partition
             loses its support and no belief mass is lost.
-        epsilon: P(u|p) of one user-act item inconsistent with a partition (the M of
-            the HIS observation model, per item): how often a user says something contrary to her goal.
+        epsilon: P(u|p) of one user-act item inconsistent with a partition (the M
+            of the HIS observation model, per item): how often a user says something
+            contrary to her goal.
         prior_smoothing: weight of the uniform "ontology volume" in a partition's prior,
             mixed with the share of the robot's objects that match it, so a description the
             robot's model does not match (a false belief) keeps some mass.

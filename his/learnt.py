@@ -1,7 +1,8 @@
 """The learnt policies LEARNT and BA-LEARNT: KTD-SARSA with Bonus-Greedy exploration.
 
 The policy learns online, from scratch, from the dialogues it takes part in (docs/experiment.md):
-a linear Q-function over the summary space (`his.features`), whose weights are a Gaussian belief updated by KTD (`his.ktd`). While training it picks
+a linear Q-function over the summary space (`his.features`), whose weights are a Gaussian
+belief updated by KTD (`his.ktd`). While training it picks
 
     a = argmax_{b admissible} Q̄(s,b) + β·σ_Q(s,b) / (β₀ + σ_Q(s,b)),
 

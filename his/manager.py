@@ -12,7 +12,8 @@ an inform) and she accepts it, the manager updates her graph through `kb.tell` (
 "told"): the robot informed her, so she now believes it.
 
 The three steps `observe`, `admissible` and `perform` are public, so a learning environment
-(the Gymnasium one) can put its own agent between them; `respond` is the three in a row with the policy.
+(the Gymnasium one) can put its own agent between them; `respond` is the three in a row with
+the policy.
 
 The task model and the lexicon are read from the KB once, at construction: rebuild the manager
 when individuals are added. `start` (a new dialogue) and `refresh` check whether the dynamic

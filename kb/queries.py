@@ -4,8 +4,9 @@ The knowledge base never pastes a user's string into a query: names are first re
 IRIs of known individuals, agents, classes and relations (`kb.names`), and every IRI that goes
 into a text passes `iri()`, which refuses anything that could close the ``<...>`` and inject
 SPARQL. Texts, not prepared queries, because Oxigraph only runs texts fast (a prepared rdflib
-query falls back to rdflib's slow evaluator); the memory store caches what it parses. Every pattern names its graph explicitly (no union default
-graph: rdflib and Oxigraph disagree on its duplicates).
+query falls back to rdflib's slow evaluator); the memory store caches what it parses. Every
+pattern names its graph explicitly (no union default graph: rdflib and Oxigraph disagree on its
+duplicates).
 """
 
 from __future__ import annotations

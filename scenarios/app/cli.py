@@ -1,7 +1,7 @@
 """The ``bahis`` command: a thin shell over the public Python API.
 
 Every command that reports data prints human-readable text, or exactly one JSON document with
-``--json`` (docs/cli.md gives every shape). Errors a user can cause are `BahisError`s: they are printed as one
+``--json`` (docs/cli.md). Errors a user can cause are `BahisError`s: they are printed as one
 line on stderr with exit code 2, never as a traceback. Heavy libraries are imported inside the
 command that needs them, so ``bahis --help`` starts fast.
 """
