@@ -1,9 +1,9 @@
 """`load_domain`: from ontology files (or bundled names) to a validated `Domain`.
 
 The loader always adds the bundled core vocabulary and its alignment files, checks the domain
-against the ontology conventions (`ontology.validation`) and refuses to build a domain with
-errors, so the knowledge base and the dialogue manager never meet a class without words or an
-attribute without values. Everything it builds comes from the ontology: no domain term is written here.
+against the ontology conventions (`ontology.validation`) and refuses to build a domain with errors,
+so the knowledge base and the dialogue manager never meet a class without words or an attribute
+without values. Everything it builds comes from the ontology: no domain term is written here.
 
 >>> domain = load_domain("flat")
 >>> domain.cls("cup").name, sorted(domain.attribute("colour").words.all())

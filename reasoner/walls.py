@@ -1,9 +1,9 @@
 """Walls generated from the rooms' floor rectangles, with door gaps.
 
-A scenario only gives floor rectangles and door positions: every edge of every room becomes a
-wall of the room's height, centred on the boundary; a door cuts a gap of its width in every wall of its two rooms that it lies on, and a lintel closes the wall above the door.
-Shared walls are generated once per room; the overlap is harmless for rays.
-"""
+A scenario only gives floor rectangles and door positions: every edge of every room becomes a wall
+of the room's height, centred on the boundary; a door cuts a gap of its width in every wall of its
+two rooms that it lies on, and a lintel closes the wall above the door. Shared walls are generated
+once per room; the overlap is harmless for rays."""
 
 from __future__ import annotations
 
