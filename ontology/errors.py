@@ -23,13 +23,18 @@ class OntologyError(BahisError, ValueError):
 class UnknownNameError(BahisError, KeyError):
     """A name (class, individual, agent, attribute value...) that the domain does not know."""
 
-    def __init__(self, what: str, name: str, known: Iterable[str] = ()) -> None:
+    def __init__(self, what: str, name: str, known: Iterable[str] = (), *,
+                 list_known: bool = False) -> None:
+        """``list_known`` appends every known name (for short lists: users, policies)."""
         self.what = what
         self.name = name
+        known = list(known)
         message = f"unknown {what} {name!r}"
         suggestion = did_you_mean(name, known)
         if suggestion:
             message += f" (did you mean {suggestion}?)"
+        if list_known and known:
+            message += f"; choose from {', '.join(known)}"
         super().__init__(message)
 
     def __str__(self) -> str:  # KeyError would quote the whole message

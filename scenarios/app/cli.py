@@ -110,7 +110,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_chat(args: argparse.Namespace) -> int:
-    from scenarios.app.chat import make_manager, run_chat
+    from scenarios.app.chat import make_manager, run_chat, tolerant_input
 
     speech = None
     if args.speech_in or args.mic or args.speak or args.speak_to:
@@ -124,9 +124,11 @@ def cmd_chat(args: argparse.Namespace) -> int:
     manager = make_manager(situation, args.policy, args.user, args.policy_file)
     spoken = speech.user_turns(manager) if speech else None
     interactive = sys.stdin.isatty() and not args.json and spoken is None
-    run_chat(manager, spoken if spoken is not None else sys.stdin, sys.stdout,
+    run_chat(manager, spoken if spoken is not None else tolerant_input(sys.stdin), sys.stdout,
              as_json=args.json, interactive=interactive,
-             voice=speech.voice if speech else None)
+             voice=speech.voice if speech else None,
+             echo=not interactive and spoken is None,
+             notes=sys.stderr if args.json else sys.stdout)
     return 0
 
 
@@ -206,7 +208,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_demo(args: argparse.Namespace) -> int:
     from scenarios.app.demo import run_demo
 
-    return run_demo(args.scenario, out=sys.stdout)
+    return run_demo(args.scenario, out=sys.stdout, log=sys.stderr)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -218,13 +220,14 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def command(name: str, handler: Callable[[argparse.Namespace], int], help_text: str,
-                *, scenario: bool = True, json_flag: bool = True) -> argparse.ArgumentParser:
+                *, scenario: bool = True, json_flag: bool = True,
+                json_help: str = "print one JSON document") -> argparse.ArgumentParser:
         sub = commands.add_parser(name, help=help_text, description=help_text)
         if scenario:
             sub.add_argument("scenario", metavar="SCENARIO",
                              help="a bundled scenario name (flat) or a path to a scenario YAML")
         if json_flag:
-            sub.add_argument("--json", action="store_true", help="print one JSON document")
+            sub.add_argument("--json", action="store_true", help=json_help)
         sub.set_defaults(handler=handler)
         return sub
 
@@ -249,11 +252,14 @@ def _parser() -> argparse.ArgumentParser:
     validate.add_argument("file", metavar="FILE")
 
     chat = command("chat", cmd_chat, "talk to the robot (one utterance per line on stdin; "
-                   "'@ID' in a line is a pointing gesture)")
+                   "'@ID' in a line is a pointing gesture)",
+                   json_help="print one JSON object per line for each system turn (turn, "
+                   "text, act, summary_action, executed, ...), nothing else on stdout")
     chat.add_argument("--policy", default="ba-hdc",
                       help="hdc, ba-hdc, learnt or ba-learnt (default: ba-hdc)")
     chat.add_argument("--user", help="the human who talks (default: the first one)")
-    chat.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt")
+    chat.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt "
+                      "(without one, chat trains one first: 60 dialogues)")
     chat.add_argument("--speech-in", action="append", metavar="FILE.wav|DIR",
                       help="the user's turns as recordings, one utterance per file, in order "
                       "(repeatable; a directory gives its .wav files in name order)")

@@ -8,7 +8,7 @@ two columns is only the dialogue manager.
 
 from __future__ import annotations
 
-import textwrap
+import unicodedata
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,20 +71,62 @@ def run_transcript(scenario: str, policy: str, task_id: str, seed: int = 0) -> T
     return Transcript(policy, tuple(lines), executed, success)
 
 
+def display_width(text: str) -> int:
+    """Columns ``text`` takes in a terminal: wide (CJK) characters 2, combining marks 0."""
+    width = 0
+    for char in text:
+        if unicodedata.combining(char) or unicodedata.category(char) in ("Cc", "Cf"):
+            continue
+        width += 2 if unicodedata.east_asian_width(char) in ("W", "F") else 1
+    return width
+
+
+def wrap_cell(text: str, width: int) -> list[str]:
+    """``text`` as lines of at most ``width`` display columns: broken at spaces, a word longer
+    than a line broken inside it; control characters (tabs, newlines) become spaces."""
+    text = "".join(" " if unicodedata.category(c) == "Cc" else c for c in text)
+    lines: list[str] = []
+    line = ""
+    for word in text.split():
+        candidate = f"{line} {word}" if line else word
+        if display_width(candidate) <= width:
+            line = candidate
+            continue
+        if line:
+            lines.append(line)
+        line = ""
+        for char in word:  # a word that fits alone starts the line; a longer one is cut
+            if display_width(line + char) > width:
+                lines.append(line)
+                line = ""
+            line += char
+    if line or not lines:
+        lines.append(line)
+    return lines
+
+
+def _pad(cell: str, width: int) -> str:
+    return cell + " " * (width - display_width(cell))
+
+
 def side_by_side(left: Transcript, right: Transcript, width: int = 58) -> str:
-    """Two transcripts in columns, turn by turn."""
+    """Two transcripts in columns, turn by turn: every cell is wrapped inside its column of
+    ``width`` display columns, so however long an utterance or an id, the ``|`` separator
+    stays in one column."""
     def cells(transcript: Transcript) -> list[str]:
         out = []
         for speaker, text in transcript.lines:
-            out.extend(textwrap.wrap(f"{speaker}: {text}", width) or [""])
+            out.extend(wrap_cell(f"{speaker}: {text}", width))
         verdict = "success" if transcript.success else "failure"
-        out.append(f"=> {transcript.executed or 'nothing executed'} ({verdict}, "
-                   f"{sum(1 for s, _ in transcript.lines if s == 'robot')} system turns)")
+        turns = sum(1 for s, _ in transcript.lines if s == "robot")
+        out.extend(wrap_cell(f"=> {transcript.executed or 'nothing executed'} ({verdict}, "
+                             f"{turns} system turns)", width))
         return out
 
     a, b = cells(left), cells(right)
-    header = f"{left.policy.upper():<{width}}  |  {right.policy.upper()}"
-    rows = [header, "-" * len(header)]
+    header = f"{_pad(left.policy.upper()[:width], width)}  |  {right.policy.upper()}"
+    rows = [header, "-" * (width + 5 + display_width(right.policy.upper()))]
     for i in range(max(len(a), len(b))):
-        rows.append(f"{(a[i] if i < len(a) else ''):<{width}}  |  {b[i] if i < len(b) else ''}")
+        rows.append(f"{_pad(a[i] if i < len(a) else '', width)}  |  {b[i] if i < len(b) else ''}"
+                    .rstrip())
     return "\n".join(rows)
