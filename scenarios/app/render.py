@@ -1,15 +1,33 @@
 """``bahis render``: a floor plan of the place, and optionally one human's believed world.
 
-A picture says at once what a table of facts hides: who can see what (the view cones), what is
-where, and, with ``agent=``, where that human *believes* each object is — a hollow marker at the
-believed place, joined by a dashed line to the true one when they differ.
+A picture says at once what a table of facts hides: who can see what, what is where, and, with
+``agent=``, where that human *believes* each object is — a dashed outline at the believed place,
+joined by an arrow to the true one when they differ. Made to be read at a glance:
+
+- a legend (outside the plan) names every kind of mark;
+- every human has her own colour (the robot purple), used for her marker, name, view and beliefs;
+- a view is what she can actually see: the view cone cut where rays from her head meet a wall
+  (`visible_polygon`), so it stops at walls and goes through doors;
+- every object is labelled; labels are placed one by one (room names, furniture, agents, then
+  objects) at the first of a ring of positions whose box overlaps no label placed before, with
+  a thin leader line when a label had to move away from its object;
+- objects smaller than `MIN_MARK_FRACTION` of the plan are drawn at that size, so a cup stays
+  visible beside a bed.
+
+`draw_floor_plan` returns the figure with what was drawn (`FloorPlan`: legend entries, colours,
+view polygons, label boxes), for tests and for callers who want to draw more on it.
 """
 
 from __future__ import annotations
 
 import io
 import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from ontology import Kind
 from scenarios.errors import ScenarioError
@@ -18,7 +36,14 @@ from scenarios.world.situation import Situation
 
 FALLBACK_COLOUR = "0.55"
 ROBOT_COLOUR = "tab:purple"
-HUMAN_COLOUR = "tab:orange"
+HUMAN_COLOURS = ("tab:orange", "tab:blue", "tab:green", "tab:red", "tab:brown", "tab:pink",
+                 "tab:olive", "tab:cyan", "gold", "black")
+"""One per human, in the scenario's order (cycled beyond ten)."""
+FURNITURE_COLOUR = "#d9c7a7"
+MIN_MARK_FRACTION = 0.012
+"""The smallest side an object is drawn with, as a share of the plan's larger side."""
+VIEW_RAYS = 241
+"""Rays cast across a view cone to find where walls cut it."""
 
 
 def _colour(situation: Situation, name: str) -> str:
@@ -26,104 +51,306 @@ def _colour(situation: Situation, name: str) -> str:
     from matplotlib.colors import is_color_like
 
     domain = situation.scenario.domain
+    colour_range = domain.attribute("hasColor").range
     for attribute, value in situation.kb.attributes_of(name).items():
-        if domain.attributes[attribute].range != domain.attribute("hasColor").range:
+        if domain.attributes[attribute].range != colour_range:
             continue
-        words = domain.attributes[attribute].value(value).words.all()
-        for word in words:
+        for word in domain.attributes[attribute].value(value).words.all():
             if is_color_like(word.replace(" ", "")):
                 return word.replace(" ", "")
     return FALLBACK_COLOUR
 
 
-def _footprint(ax, xy, half, yaw_deg, **style) -> None:
+def human_colours(humans: Sequence[str]) -> dict[str, str]:
+    """Each human's colour, distinct for up to ten humans."""
+    return {h: HUMAN_COLOURS[i % len(HUMAN_COLOURS)] for i, h in enumerate(humans)}
+
+
+# -- what she can see -------------------------------------------------------------------------
+def wall_segments(walls: Iterable[Any], eye_height: float) -> np.ndarray:
+    """``(M, 2, 2)`` floor-plan edges of the wall boxes that stand at ``eye_height`` (a lintel
+    above a door does not: one sees through the door)."""
+    segments = []
+    for wall in walls:
+        (cx, cy, cz), (sx, sy, sz) = wall.centre, wall.size
+        if not cz - sz / 2 <= eye_height <= cz + sz / 2:
+            continue
+        x0, x1, y0, y1 = cx - sx / 2, cx + sx / 2, cy - sy / 2, cy + sy / 2
+        corners = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+        segments += [(corners[i], corners[(i + 1) % 4]) for i in range(4)]
+    return np.asarray(segments, dtype=float).reshape(-1, 2, 2)
+
+
+def visible_polygon(x: float, y: float, yaw_deg: float, fov_deg: float, range_m: float,
+                    segments: np.ndarray, rays: int = VIEW_RAYS) -> np.ndarray:
+    """The part of a view cone an eye at ``(x, y)`` sees past the wall ``segments``: rays cast
+    across the cone, each stopped at its first wall (or at ``range_m``); ``(rays + 1, 2)``
+    polygon, the eye first.
+
+    >>> wall = np.array([[[1.0, -5.0], [1.0, 5.0]]])
+    >>> float(visible_polygon(0, 0, 0, 90, 8, wall)[:, 0].max())
+    1.0
+    """
+    angles = np.radians(yaw_deg + np.linspace(-fov_deg / 2, fov_deg / 2, rays))
+    d = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (N, 2)
+    reach = np.full(rays, float(range_m))
+    if len(segments):
+        p, e = segments[:, 0, :], segments[:, 1, :] - segments[:, 0, :]  # (M, 2)
+        w = p - np.array([x, y])
+        den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # (N, M)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[None, :, 0] * e[None, :, 1] - w[None, :, 1] * e[None, :, 0]) / den
+            u = (w[None, :, 0] * d[:, None, 1] - w[None, :, 1] * d[:, None, 0]) / den
+        hit = (np.abs(den) > 1e-12) & (t > 1e-9) & (u >= -1e-9) & (u <= 1 + 1e-9)
+        reach = np.minimum(reach, np.where(hit, t, np.inf).min(axis=1))
+    points = np.array([x, y]) + d * reach[:, None]
+    return np.vstack([[x, y], points])
+
+
+# -- labels that do not overlap ---------------------------------------------------------------
+_RING = [(0.0, 0.0)] + [(r * math.cos(math.radians(a)), r * math.sin(math.radians(a)))
+                        for r in (7, 13, 21, 31, 44) for a in range(90, 450, 30)]
+"""Label offsets in points tried in order: on the anchor, then rings around it."""
+
+
+@dataclass
+class _Placer:
+    """Places texts one at a time where their box overlaps no box placed before (and, if it
+    can, no obstacle: agents, object marks)."""
+
+    ax: Any
+    renderer: Any
+    boxes: list[tuple[str, Any]] = field(default_factory=list)
+    obstacles: list[Any] = field(default_factory=list)
+
+    def place(self, text: str, anchor: tuple[float, float], *, offsets: Sequence[tuple[float,
+              float]] = tuple(_RING), leader: bool = False, **style: Any) -> Any:
+        from matplotlib.transforms import ScaledTranslation
+
+        fig = self.ax.figure
+        artist = self.ax.text(anchor[0], anchor[1], text,
+                              **{"ha": "center", "va": "center", "zorder": 8, **style})
+        best: tuple[tuple[int, int], tuple[float, float], Any] | None = None
+        for dx, dy in offsets:
+            artist.set_transform(self.ax.transData
+                                 + ScaledTranslation(dx / 72, dy / 72, fig.dpi_scale_trans))
+            box = artist.get_window_extent(self.renderer).expanded(1.0, 1.0).padded(1.5)
+            score = (sum(box.overlaps(b) for _, b in self.boxes),
+                     sum(box.overlaps(b) for b in self.obstacles))
+            if best is None or score < best[0]:
+                best = (score, (dx, dy), box)
+            if score == (0, 0):
+                break
+        assert best is not None  # offsets is never empty
+        _, (dx, dy), box = best
+        artist.set_transform(self.ax.transData
+                             + ScaledTranslation(dx / 72, dy / 72, fig.dpi_scale_trans))
+        self.boxes.append((text, box))
+        if leader and math.hypot(dx, dy) > 10:  # a line from the anchor to the box's edge
+            ax_, ay_ = self.ax.transData.transform(anchor)
+            edge = self.ax.transData.inverted().transform(
+                (min(max(ax_, box.x0), box.x1), min(max(ay_, box.y0), box.y1)))
+            self.ax.plot([anchor[0], edge[0]], [anchor[1], edge[1]], color="0.45",
+                         linewidth=0.5, zorder=7)
+        return artist
+
+
+@dataclass
+class FloorPlan:
+    """A drawn floor plan: the matplotlib figure and what is on it.
+
+    Attributes:
+        figure: the figure (close it with ``matplotlib.pyplot.close`` when done).
+        legend: the legend's entries, in order.
+        colours: each agent's colour (the robot's and every human's).
+        views: each agent's visible polygon, in metres (`visible_polygon`).
+        labels: every text label with its box in display units, in the order placed.
+        marks: each drawn object's box in display units.
+    """
+
+    figure: Any
+    legend: tuple[str, ...]
+    colours: dict[str, str]
+    views: dict[str, np.ndarray]
+    labels: list[tuple[str, Any]]
+    marks: dict[str, Any]
+
+
+def _footprint(ax: Any, xy: Sequence[float], half: Sequence[float], yaw_deg: float,
+               **style: Any) -> Any:
+    """A rectangle of half-sides ``half`` centred at ``xy``, turned by ``yaw_deg``."""
     from matplotlib.patches import Rectangle
     from matplotlib.transforms import Affine2D
 
     rect = Rectangle((-half[0], -half[1]), 2 * half[0], 2 * half[1], **style)
-    rect.set_transform(Affine2D().rotate_deg(yaw_deg).translate(*xy) + ax.transData)
-    ax.add_patch(rect)
+    rect.set_transform(Affine2D().rotate_deg(yaw_deg).translate(xy[0], xy[1]) + ax.transData)
+    return ax.add_patch(rect)
 
 
-def render_floor_plan(situation: Situation, out: str | Path, agent: str | None = None) -> Path:
-    """Draw the situation to a PNG file (written atomically) and return its path."""
+def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan:
+    """Draw the situation (see the module docstring); ``agent`` adds her believed world.
+
+    Raises:
+        UnknownNameError: ``agent`` is not a human of the scenario.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, Wedge
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Patch, Polygon
 
-    out = Path(out)
-    if out.suffix.lower() != ".png":
-        raise ScenarioError(f"--out {out}: expected a .png file name")
     if agent is not None and agent not in situation.humans:
         from ontology.errors import UnknownNameError
 
-        raise UnknownNameError("human", agent, situation.humans)
-    reasoner, kb = situation.reasoner, situation.kb
+        raise UnknownNameError("human", agent, situation.humans, list_known=True)
+    reasoner, scenario = situation.reasoner, situation.scenario
     half = {body.name: body.shape.half_extents for body in reasoner.spec.bodies}
+    rooms = scenario.rooms
+    x_lo, x_hi = min(r.min_xy[0] for r in rooms), max(r.max_xy[0] for r in rooms)
+    y_lo, y_hi = min(r.min_xy[1] for r in rooms), max(r.max_xy[1] for r in rooms)
+    span = max(x_hi - x_lo, y_hi - y_lo)
+    min_half = MIN_MARK_FRACTION * span / 2
+    width_in = 14.0
+    height_in = max(3.5, min(9.0, width_in * (y_hi - y_lo + 0.8) / (x_hi - x_lo + 0.6)))
+    fig, ax = plt.subplots(figsize=(width_in, height_in), dpi=120)
+    ax.set_aspect("equal")
+    ax.set_xlim(x_lo - 0.3, x_hi + 0.3)
+    ax.set_ylim(y_lo - 0.4, y_hi + 0.4)
+    ax.axis("off")
+    title = f"{scenario.name}: step {situation.step}"
+    if agent:
+        title += f"; dashed: where {agent} believes objects are"
+    ax.set_title(title, fontsize=10)
 
-    fig, ax = plt.subplots(figsize=(12, 5), dpi=110)
-    for room in situation.scenario.rooms:
+    colours = {situation.robot: ROBOT_COLOUR, **human_colours(situation.humans)}
+    for room in rooms:
         (x0, y0), (x1, y1) = room.min_xy, room.max_xy
         _footprint(ax, ((x0 + x1) / 2, (y0 + y1) / 2), ((x1 - x0) / 2, (y1 - y0) / 2), 0,
-                   facecolor="#f7f4ee", edgecolor="none", zorder=0)
-        ax.text(x0 + 0.1, y1 - 0.25, room.id, fontsize=9, weight="bold", color="0.35")
+                            facecolor="#f7f4ee", edgecolor="none", zorder=0)
     for wall in reasoner.walls:
         if wall.centre[2] - wall.size[2] / 2 > 0.5:
             continue  # a lintel above a door: the plan shows the door as a gap
         _footprint(ax, wall.centre[:2], (wall.size[0] / 2, wall.size[1] / 2), 0,
-                   facecolor="0.25", edgecolor="none", zorder=1)
-    for item in situation.scenario.furniture:
+                            facecolor="0.25", edgecolor="none", zorder=1)
+    for item in scenario.furniture:
         pose = reasoner.pose_of(item.id)
         container = reasoner.is_open(item.id)
-        _footprint(ax, (pose.x, pose.y), half[item.id], pose.yaw_deg, facecolor="#d9c7a7",
-                   edgecolor="0.3", hatch=None if container is None else
-                   ("" if container else "///"), zorder=2)
-        ax.text(pose.x, pose.y, item.id.replace("_", "\n"), fontsize=5.5, ha="center",
-                va="center", color="0.2", zorder=3)
-    for name in kb.individuals(Kind.MOVABLE):
-        pose = reasoner.pose_of(name)
-        _footprint(ax, (pose.x, pose.y), half[name], pose.yaw_deg, facecolor=_colour(situation,
-                   name), edgecolor="black", linewidth=0.5, zorder=4)
+        _footprint(ax, (pose.x, pose.y), half[item.id], pose.yaw_deg,
+                            facecolor=FURNITURE_COLOUR, edgecolor="0.3",
+                            hatch="///" if container is False else None, zorder=2)
+
+    views: dict[str, np.ndarray] = {}
+    agent_marks = []
     for name in (situation.robot, *situation.humans):
         who = reasoner.agent_pose(name)
-        colour = ROBOT_COLOUR if who.is_robot else HUMAN_COLOUR
-        reach = min(who.view_range_m, 3.0)
-        ax.add_patch(Wedge((who.x, who.y), reach, who.yaw_deg - who.fov_deg / 2,
-                           who.yaw_deg + who.fov_deg / 2, color=colour, alpha=0.12, zorder=1.5))
-        ax.add_patch(Circle((who.x, who.y), 0.2, color=colour, zorder=5))
+        colour = colours[name]
+        segments = wall_segments(reasoner.walls, who.head_height)
+        views[name] = visible_polygon(who.x, who.y, who.yaw_deg, who.fov_deg, who.view_range_m,
+                                      segments)
+        ax.add_patch(Polygon(views[name], closed=True, facecolor=colour, alpha=0.16,
+                             edgecolor=colour, linewidth=0.8, zorder=1.5))
+        agent_marks.append(ax.add_patch(Circle((who.x, who.y), 0.2, color=colour, zorder=5)))
         ax.plot([who.x, who.x + 0.4 * math.cos(math.radians(who.yaw_deg))],
                 [who.y, who.y + 0.4 * math.sin(math.radians(who.yaw_deg))], color=colour,
                 linewidth=2, zorder=5)
-        ax.text(who.x, who.y - 0.38, name, fontsize=7, ha="center", color=colour, zorder=5)
+
+    placed = [o.id for o in scenario.objects]  # not every movable the ontology declares
+    movable = [name for name in situation.kb.individuals(Kind.MOVABLE) if name in half]
+    objects = [name for name in placed if name in set(movable)]
+    object_marks = {}
+    for name in objects:
+        pose = reasoner.pose_of(name)
+        size = [max(h, min_half) for h in half[name][:2]]
+        object_marks[name] = _footprint(ax, (pose.x, pose.y), size, pose.yaw_deg,
+                                                 facecolor=_colour(situation, name),
+                                                 edgecolor="black", linewidth=0.5, zorder=4)
+    believed_lines = []
     if agent is not None:
-        for name in kb.individuals(Kind.MOVABLE):
+        for name in objects:
             believed = reasoner.believed_pose(agent, name)
             if believed is None:
                 continue
             true = reasoner.pose_of(name)
-            _footprint(ax, (believed.x, believed.y), half[name], believed.yaw_deg,
-                       facecolor="none", edgecolor=_colour(situation, name), linewidth=1.4,
-                       linestyle="--", zorder=6)
+            size = [max(h, min_half) for h in half[name][:2]]
+            _footprint(ax, (believed.x, believed.y), size, believed.yaw_deg,
+                                facecolor="none", edgecolor=colours[agent], linewidth=1.4,
+                                linestyle="--", zorder=6)
             if math.dist((believed.x, believed.y), (true.x, true.y)) > 0.05:
                 ax.annotate("", xy=(true.x, true.y), xytext=(believed.x, believed.y),
-                            arrowprops={"arrowstyle": "->", "linestyle": "--", "color": "crimson"},
-                            zorder=6)
-                ax.text(believed.x, believed.y + 0.2, f"{agent}: {name}", fontsize=6,
-                        color="crimson", ha="center", zorder=6)
-    title = f"{situation.scenario.name} — step {situation.step}"
-    if agent:
-        title += f" — dashed: where {agent} believes objects are"
-    ax.set_title(title, fontsize=10)
-    ax.set_aspect("equal")
-    rooms = situation.scenario.rooms
-    ax.set_xlim(min(r.min_xy[0] for r in rooms) - 0.3, max(r.max_xy[0] for r in rooms) + 0.3)
-    ax.set_ylim(min(r.min_xy[1] for r in rooms) - 0.3, max(r.max_xy[1] for r in rooms) + 0.5)
-    ax.axis("off")
+                            arrowprops={"arrowstyle": "->", "linestyle": "--",
+                                        "color": colours[agent]}, zorder=6)
+                believed_lines.append((name, believed))
+
+    fig.canvas.draw()  # lays out the axes, so text boxes are measured where they will be
+    renderer = fig.canvas.get_renderer()
+    placer = _Placer(ax, renderer)
+    placer.obstacles = [m.get_window_extent(renderer) for m in agent_marks]
+    placer.obstacles += [m.get_window_extent(renderer) for m in object_marks.values()]
+    for room in rooms:
+        (x0, y0), (x1, y1) = room.min_xy, room.max_xy
+        ax_offsets = [(0.0, 0.0)] + [(dx, dy) for dx in (0, 40, 80, 120, 160) for dy in (0, -12)]
+        placer.place(room.id, (x0 + 0.1, y1 - 0.2), offsets=ax_offsets, fontsize=9,
+                     weight="bold", color="0.35", ha="left")
+    for item in scenario.furniture:
+        pose = reasoner.pose_of(item.id)
+        placer.place(item.id.replace("_", "\n"), (pose.x, pose.y), fontsize=5.5, color="0.2",
+                     linespacing=0.9, bbox={"boxstyle": "square,pad=0.1", "facecolor":
+                                            FURNITURE_COLOUR, "alpha": 0.8, "edgecolor": "none"})
+    for name in (situation.robot, *situation.humans):
+        who = reasoner.agent_pose(name)
+        placer.place(name, (who.x, who.y), offsets=[(0.0, -17.0), *_RING[1:]], fontsize=7,
+                     color=colours[name], weight="bold")
+    label_style = {"fontsize": 5.5, "color": "black",
+                   "bbox": {"boxstyle": "square,pad=0.1", "facecolor": "white", "alpha": 0.75,
+                            "edgecolor": "none"}}
+    for name in objects:
+        pose = reasoner.pose_of(name)
+        placer.place(name, (pose.x, pose.y), offsets=_RING[1:], leader=True, **label_style)
+    for name, believed in believed_lines:
+        placer.place(f"{agent} believes: {name}", (believed.x, believed.y), offsets=_RING[1:],
+                     leader=True, **{**label_style, "color": colours[agent]})
+
+    handles: list[Any] = [Line2D([], [], marker="o", linestyle="none", markersize=8,
+                                 color=colours[situation.robot], label=f"{situation.robot} "
+                                 "(the robot) and what it sees")]
+    handles += [Patch(facecolor=colours[h], alpha=0.5, edgecolor=colours[h],
+                      label=f"{h}: what this human can see (the view cone, cut at walls)")
+                for h in situation.humans]
+    handles += [Patch(facecolor=FURNITURE_COLOUR, edgecolor="0.3", label="furniture"),
+                Patch(facecolor=FURNITURE_COLOUR, edgecolor="0.3", hatch="///",
+                      label="closed container"),
+                Patch(facecolor="tab:red", edgecolor="black", label="movable object, in its "
+                      "colour (grey: none)"),
+                Patch(facecolor="0.25", label="wall (a gap is a door)")]
+    if agent is not None:
+        handles += [Patch(facecolor="none", edgecolor=colours[agent], linestyle="--",
+                          label=f"where {agent} believes an object is"),
+                    Line2D([], [], color=colours[agent], linestyle="--", marker=">",
+                           markersize=4, label="arrow: to where it really is")]
+    legend = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                       fontsize=7, frameon=False, borderaxespad=0.0)
+    entries = tuple(t.get_text() for t in legend.get_texts())
+    marks = {name: patch.get_window_extent(renderer) for name, patch in object_marks.items()}
+    return FloorPlan(fig, entries, colours, views, placer.boxes, marks)
+
+
+def render_floor_plan(situation: Situation, out: str | Path, agent: str | None = None) -> Path:
+    """Draw the situation (`draw_floor_plan`) to a PNG file, written atomically; returns its
+    path."""
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    if out.suffix.lower() != ".png":
+        raise ScenarioError(f"--out {out}: expected a .png file name")
+    plan = draw_floor_plan(situation, agent)
     picture = io.BytesIO()
     try:
-        fig.savefig(picture, format="png", bbox_inches="tight")
+        plan.figure.savefig(picture, format="png", bbox_inches="tight")
     finally:
-        plt.close(fig)
+        plt.close(plan.figure)
     return atomic_write_bytes(out, picture.getvalue())
+
+
+__all__ = ["FloorPlan", "draw_floor_plan", "human_colours", "render_floor_plan",
+           "visible_polygon", "wall_segments"]

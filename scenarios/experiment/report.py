@@ -268,6 +268,34 @@ def _control_section(result: EvaluationResult) -> str:
         "", "Paired differences of Avg.R (95% CI):", "", *paired])
 
 
+RECOMMENDED_SEEDS = 5
+"""Fewer training seeds than this and the over-seeds interval says little (`seed_interval_note`)."""
+
+
+def seed_interval_note(seeds: int) -> str:
+    """How to read the "(over seeds)" intervals of the seeds table, for ``seeds`` seeds."""
+    note = ("The \"(over seeds)\" columns are the mean of the seeds' means with a 95% Student's t "
+            "interval over those means, so they say how much the result depends on training, "
+            f"not on the test dialogues; {seeds} seed{'s' if seeds != 1 else ''} give "
+            f"{max(seeds - 1, 0)} degree{'s' if seeds != 2 else ''} of freedom.")
+    if seeds < 2:
+        return note + (" With one seed there is no spread to measure: the interval is the mean "
+                       "itself, not a sign of certainty. Run at least "
+                       f"{RECOMMENDED_SEEDS} seeds (`--seeds {RECOMMENDED_SEEDS}`) to see how "
+                       "much training varies.")
+    if seeds < RECOMMENDED_SEEDS:
+        from scipy import stats
+
+        factor = float(stats.t.ppf(0.975, seeds - 1) / stats.norm.ppf(0.975))
+        return note + (f" With only {seeds} seeds the interval is wide ({factor:.1f} times as "
+                       "wide as the same spread would give with many seeds) and its own width "
+                       "is uncertain: a difference it does not show may still be there. Use at "
+                       f"least {RECOMMENDED_SEEDS} seeds (`--seeds {RECOMMENDED_SEEDS}`, the "
+                       "default) before drawing conclusions from it; the pooled intervals above "
+                       "rest on every test dialogue and stay narrow.")
+    return note
+
+
 def markdown(result: EvaluationResult, plot: str | None = PLOT,
              examples: dict[str, str] | None = None) -> str:
     """The whole report (``examples``: `failure_examples`)."""
@@ -310,6 +338,8 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
         "## Means over seeds (Avg.R)",
         "",
         _seed_table(result),
+        "",
+        seed_interval_note(c.seeds),
         "",
         "## The study's findings",
         "",
@@ -450,6 +480,7 @@ __all__ = [
     "failure_examples",
     "markdown",
     "plot_png",
+    "seed_interval_note",
     "study_figures",
     "study_shaped",
     "text_summary",

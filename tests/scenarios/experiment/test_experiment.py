@@ -1,4 +1,4 @@
-"""A tiny evaluation: the JSON shape of spec/interfaces.md, the report, reproducibility."""
+"""A tiny evaluation: the JSON shape of docs/cli.md, the report, reproducibility."""
 
 from __future__ import annotations
 
@@ -121,3 +121,21 @@ def test_the_measured_speech_channel_is_reported_beside_the_uniform_rates(tiny) 
     assert "| asr snr10 (measured " in (out / "report.md").read_text(encoding="utf-8")
     clean = result.asr["clean"]
     assert [o.task for o in clean["HDC"][0]] == [o.task for o in clean["BA-LEARNT"][0]]
+
+
+def test_the_report_explains_the_over_seeds_interval_with_one_seed(tiny) -> None:
+    _, out = tiny
+    report = (out / "report.md").read_text(encoding="utf-8")
+    seeds_section = report.split("## Means over seeds (Avg.R)", 1)[1].split("\n## ", 1)[0]
+    assert "no spread to measure" in seeds_section and "`--seeds 5`" in seeds_section
+    assert "spec/" not in report and "issue" not in report.lower()
+
+
+@pytest.mark.parametrize(("seeds", "warned"), [(1, True), (2, True), (3, True), (4, True),
+                                               (5, False), (8, False)])
+def test_few_seeds_get_a_recommendation_of_at_least_five(seeds: int, warned: bool) -> None:
+    from scenarios.experiment.report import seed_interval_note
+
+    note = seed_interval_note(seeds)
+    assert "Student's t interval over those means" in note
+    assert ("at least 5 seeds" in note) is warned
