@@ -1,6 +1,6 @@
 """Provenance of human beliefs, stored as RDF in ``urn:bahis:graph:provenance``.
 
-Each change of a human's belief about a subject is one ``bahis:BeliefRecord`` node::
+Each change of a human's belief about a subject is one ``bahis:BeliefRecord`` node:
 
     <urn:bahis:record:000000007> a bahis:BeliefRecord ;
         bahis:agent ex:ALICE ; bahis:about ex:BROWN_BOOK ; bahis:how bahis:perceived ;

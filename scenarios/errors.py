@@ -1,7 +1,7 @@
 """Errors of scenario files, located to the file, line and field a person has to edit.
 
 Scenario files are written by hand, so every problem names where it is in the form editors and
-terminals understand, ``FILE:LINE: field.path: message``::
+terminals understand, ``FILE:LINE: field.path: message``:
 
     flat.yaml:42: objects[3].on: unknown furniture 'BEDSIDE_TABEL' (did you mean BEDSIDE_TABLE?)
 

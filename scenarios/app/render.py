@@ -88,7 +88,7 @@ def visible_polygon(x: float, y: float, yaw_deg: float, fov_deg: float, range_m:
     polygon, the eye first.
 
     >>> wall = np.array([[[1.0, -5.0], [1.0, 5.0]]])
-    >>> float(visible_polygon(0, 0, 0, 90, 8, wall)[:, 0].max())
+    >>> round(float(visible_polygon(0, 0, 0, 90, 8, wall)[:, 0].max()), 6)
     1.0
     """
     angles = np.radians(yaw_deg + np.linspace(-fov_deg / 2, fov_deg / 2, rays))

@@ -31,7 +31,7 @@ as the HIS compatibility test replaces a rejected action by the next one, and th
 ``info["substituted"]`` names the action that was asked; ``invalid_action="raise"`` raises
 instead.
 
-Example::
+Example:
 
     import gymnasium
     import scenarios.gym_env  # registers bahis/Dialogue-v0

@@ -36,7 +36,7 @@ The pieces: `scenarios.experiment.evaluation` (`EvaluationConfig`, `EvaluationRe
 the plot). The defaults are sized to finish in under five minutes on two cores
 (benchmarks/bench_evaluate.py); ``curve_dialogues`` up to 1000 gives the long curves.
 
-Example::
+Example:
 
     result = evaluate("flat", seeds=5, test_dialogues=500, out_dir="results/")
     print(text_summary(result))                # the table and the findings

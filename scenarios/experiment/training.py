@@ -18,7 +18,7 @@ bit, on any machine with the same libraries.
 The learning curve is the reward of each training dialogue (exploration included) and its
 moving average; `scenarios.experiment.run` adds greedy test curves on the test users.
 
-Example::
+Example:
 
     result = train("flat", "ba-learnt", dialogues=60, seed=0, out="ba-learnt.npz")
     result.success_rate, result.curve()[-1], result.path

@@ -418,7 +418,7 @@ class SimulationResult:
         return self.dialogues / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
     def as_json(self, extended: bool = False) -> dict[str, object]:
-        """The ``simulate --json`` document (docs/cli.md)::
+        """The ``simulate --json`` document (docs/cli.md):
 
             {"policy", "dialogues", "avg_reward", "avg_length", "success_rate",
              "by_task": {"classic": {...}, "fb": {...}}}
@@ -550,7 +550,7 @@ def compare(scenario: str | Path | Scenario, policies: Sequence[str] = ("hdc", "
             dialogues: int = 200, seed: int = 0, workers: int = 1, progress: bool = False,
             **kwargs: Any) -> dict[str, SimulationResult]:
     """The same run (same seed, so the same tasks and users) for several policies; with
-    `scenarios.simulation.metrics.study_table` it prints the HDC vs BA-HDC table of ``bahis demo``::
+    `scenarios.simulation.metrics.study_table` it prints the HDC vs BA-HDC table of ``bahis demo``:
 
         results = compare("flat", ("hdc", "ba-hdc"), dialogues=200)
         print(study_table({p: r.metrics for p, r in results.items()}))
