@@ -20,7 +20,7 @@ from ontology.errors import UnknownNameError, did_you_mean
 from ontology.vocabulary import BAHIS
 from scenarios.format.fields import Checker, child
 from scenarios.format.model import ShapeDef
-from scenarios.format.yaml_lines import YamlParser, YMap, YNode
+from scenarios.format.yaml_lines import YamlLimits, YamlParser, YMap, YNode
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,7 @@ class LoaderConfig:
         door_tolerance_m: how far from both rooms' walls a door's ``at:`` may be.
         yaml_parser: which YAML composer reads the file (`YamlParser`: libyaml's when PyYAML
             has it; "python" for the pure-Python one, the same trees, 6 times slower).
+        limits: the size, nesting, aliases and expanded values a file may have (`YamlLimits`).
     """
 
     object_shape: ShapeDef = field(default_factory=lambda: ShapeDef.box((0.15, 0.15, 0.15)))
@@ -42,6 +43,7 @@ class LoaderConfig:
     container_open: bool = False
     door_tolerance_m: float = 0.3
     yaml_parser: YamlParser = "auto"
+    limits: YamlLimits = YamlLimits()
 
 
 CATEGORY_KINDS: dict[str, frozenset[Kind]] = {

@@ -33,8 +33,13 @@ def describe(node: YNode) -> str:
     if isinstance(node.value, bool):
         return f"{node.text!r} (a boolean)"
     if isinstance(node.value, int | float):
-        return f"{node.text} (a number)"
-    return repr(node.text)
+        return f"{_clip(node.text)} (a number)"
+    return repr(_clip(node.text))
+
+
+def _clip(text: str, limit: int = 60) -> str:
+    """A value as written, cut when it is long (a 310-digit number stays one short line)."""
+    return text if len(text) <= limit else f"{text[:limit - 3]}... ({len(text)} characters)"
 
 
 class Checker:
@@ -213,9 +218,13 @@ def _as_number(node: YNode) -> float | None:
             value = float(value)
         except ValueError:
             return None
-    if not isinstance(value, int | float) or not math.isfinite(value):
+    if not isinstance(value, int | float):
         return None
-    return float(value)
+    try:
+        number = float(value)  # an integer beyond 1.8e308 overflows
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None
 
 
 __all__ = ["Checker", "child", "describe"]

@@ -102,6 +102,11 @@ def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig
     except ScenarioError as error:
         return None, list(error.problems)
     try:
+        size = path.stat().st_size
+        if size > config.limits.max_bytes:
+            return None, [Problem(display, None, "", f"too large: {size:,} bytes, more than the "
+                                  f"{config.limits.max_bytes:,} a scenario file may have "
+                                  "(LoaderConfig.limits.max_bytes)")]
         text = path.read_bytes().decode("utf-8-sig")
     except FileNotFoundError:
         return None, [Problem(display, None, "", "no such scenario file")]
@@ -111,7 +116,7 @@ def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig
         return None, [Problem(display, None, "", f"cannot read ({error.strerror})")]
     except UnicodeDecodeError as error:
         return None, [Problem(display, None, "", f"not UTF-8 text (byte {error.start})")]
-    root, problems = parse_yaml(text, display, config.yaml_parser)
+    root, problems = parse_yaml(text, display, config.yaml_parser, config.limits)
     if root is None and not problems:
         problems = [Problem(display, None, "", "empty file: expected a mapping of scenario "
                             "keys (ontology, rooms, furniture, objects, agents, ...)")]

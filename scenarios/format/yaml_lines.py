@@ -16,6 +16,12 @@ is located at the same line, in libyaml's words.
 Scalars keep both the YAML 1.1 value (``on`` and ``no`` are booleans there) and the text as
 written, so a field that expects a name can take ``NO`` or ``ON`` literally.
 
+Before anything is composed, one pass over the parser's events (flat, no recursion) enforces
+`YamlLimits`: how deep collections nest, how many aliases the document uses, and how many nodes
+it holds once every alias is expanded. A "billion laughs" file of 600 bytes, an alias bomb or a
+chain of ``<<`` merges that doubles at each level is refused there, in microseconds, with the
+line where the limit was crossed, instead of growing to gigabytes in the conversion.
+
 >>> root, problems = parse_yaml("a: 1\\nb: [x, 2.5]\\n", "f.yaml")
 >>> root.get("b").items[1].value, root.get("b").line, problems
 (2.5, 2, [])
@@ -23,11 +29,19 @@ written, so a field that expects a name can take ``NO`` or ``ON`` literally.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import yaml
 from yaml.constructor import SafeConstructor
+from yaml.events import (
+    AliasEvent,
+    CollectionEndEvent,
+    CollectionStartEvent,
+    Event,
+    ScalarEvent,
+)
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from scenarios.errors import Problem, ScenarioError
@@ -42,6 +56,26 @@ directly."""
 YamlParser = Literal["auto", "libyaml", "python"]
 """Which composer reads a file: libyaml's when PyYAML has it ("auto"), or the one named."""
 YAML_PARSERS = ("auto", "libyaml", "python")
+
+
+@dataclass(frozen=True)
+class YamlLimits:
+    """What one YAML document may hold: beyond any of these it is refused, located, before it
+    is composed (a malicious or runaway file must not cost gigabytes or a stack overflow).
+
+    Attributes:
+        max_bytes: the size of the file (a 10,000-object scenario is about 1 MB).
+        max_depth: how deep mappings and lists may nest (a scenario needs 5 or 6 levels;
+            the composers recurse and overflow the stack near 1,000).
+        max_aliases: how many ``*alias`` uses the document may contain.
+        max_nodes: how many nodes (scalars, lists, mappings) the document may hold once every
+            alias and ``<<`` merge is expanded, as the loader sees it.
+    """
+
+    max_bytes: int = 16 * 1024 * 1024
+    max_depth: int = 100
+    max_aliases: int = 1_000
+    max_nodes: int = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -116,45 +150,105 @@ class YMap:
 YNode = YScalar | YList | YMap
 
 
-def parse_yaml(text: str, file: str, parser: YamlParser = "auto"
-               ) -> tuple[YNode | None, list[Problem]]:
+def parse_yaml(text: str, file: str, parser: YamlParser = "auto",
+               limits: YamlLimits | None = None) -> tuple[YNode | None, list[Problem]]:
     """Parse one YAML document, keeping lines.
 
     Args:
         text: the document.
         file: the file name used in problems.
         parser: the composer (`YamlParser`).
+        limits: what the document may hold (`YamlLimits`; the defaults when None).
 
     Returns:
-        The root node (None for an empty document or a syntax error) and the problems found:
-        a syntax error (then the root is None), duplicate keys, keys that are not names,
-        recursive aliases, unknown tags.
+        The root node (None for an empty document, a syntax error or a document beyond the
+        limits) and the problems found: a syntax error or a crossed limit (then the root is
+        None), duplicate keys, keys that are not names, recursive aliases, unknown tags.
 
     Raises:
         ScenarioError: ``parser="libyaml"`` and PyYAML was built without libyaml, or an unknown
             parser.
     """
+    limits = limits or YamlLimits()
+    if len(text) > limits.max_bytes:
+        return None, [Problem(file, None, "", f"too large: {len(text):,} characters, more than "
+                              f"the {limits.max_bytes:,} allowed (max_bytes)")]
     composers = [yaml_loader(parser)]
     if composers[0] is not yaml.SafeLoader:  # on an error, libyaml stops at the same line, but
         composers.append(yaml.SafeLoader)  # PyYAML's words also say what it found there
     for composer in composers:
-        loader = composer(text)
+        loader = None
         try:
+            beyond = _beyond_limits(yaml.parse(text, Loader=composer), file, limits)
+            if beyond is not None:
+                return None, [beyond]
+            loader = composer(text)  # the pure-Python reader refuses a NUL byte right here
             root = loader.get_single_node()
             break
         except yaml.YAMLError as error:
             failure = error
         finally:
-            loader.dispose()
+            if loader is not None:
+                loader.dispose()
     else:
-        return None, [_syntax_error(failure, file)]
+        return None, [_syntax_error(failure, file, text)]
     if root is None:
         return None, []
     converter = _Converter(file)
     return converter.convert(root, ""), converter.problems
 
 
-def _syntax_error(error: yaml.YAMLError, file: str) -> Problem:
+def _beyond_limits(events: Iterable[Event], file: str, limits: YamlLimits) -> Problem | None:
+    """The first limit the document crosses, found from its parser events (iteratively: no
+    recursion, nothing composed), or None.
+
+    The expanded size of an anchored node is known when its last event has passed, which is
+    before any alias can refer to it (YAML has no forward references; an alias to a node still
+    open is recursive, counted as one node here and reported by the conversion).
+    """
+    depth = aliases = nodes = 0
+    expanded: dict[str, int] = {}
+    open_anchors: list[tuple[str | None, int]] = []
+    for event in events:
+        if isinstance(event, CollectionStartEvent):
+            depth += 1
+            if depth > limits.max_depth:
+                return _limit(file, event, f"nested deeper than {limits.max_depth} levels "
+                              "(max_depth)")
+            open_anchors.append((event.anchor, nodes))
+            nodes += 1
+        elif isinstance(event, CollectionEndEvent):
+            depth -= 1
+            anchor, start = open_anchors.pop()
+            if anchor is not None:
+                expanded[anchor] = nodes - start
+        elif isinstance(event, AliasEvent):
+            aliases += 1
+            if aliases > limits.max_aliases:
+                return _limit(file, event, f"more than {limits.max_aliases:,} aliases "
+                              "(max_aliases)")
+            nodes += expanded.get(event.anchor or "", 1)
+        elif isinstance(event, ScalarEvent):
+            nodes += 1
+            if event.anchor is not None:
+                expanded[event.anchor] = 1
+        if nodes > limits.max_nodes:
+            return _limit(file, event, f"more than {limits.max_nodes:,} values once its "
+                          "aliases and merges are expanded (max_nodes; an alias bomb?)")
+    return None
+
+
+def _limit(file: str, event: Event, reason: str) -> Problem:
+    line = event.start_mark.line + 1 if event.start_mark is not None else None
+    return Problem(file, line, "", f"YAML document beyond the loader's limits: {reason}")
+
+
+def _syntax_error(error: yaml.YAMLError, file: str, text: str) -> Problem:
+    if isinstance(error, yaml.reader.ReaderError):  # a character YAML does not allow (NUL...)
+        line = text.count("\n", 0, error.position) + 1
+        code = error.character if isinstance(error.character, int) else ord(error.character)
+        return Problem(file, line, "", f"invalid YAML: the character {code:#06x} is not allowed "
+                       "in a YAML file (a NUL byte or another control character)")
     if not isinstance(error, yaml.MarkedYAMLError):
         return Problem(file, None, "", f"invalid YAML: {error}")
     mark = error.problem_mark or error.context_mark
@@ -225,6 +319,9 @@ class _Converter:
             reason = getattr(error, "problem", None) or str(error)
             self.report(line, path, f"invalid value: {reason}")
             value = None
+        except ValueError as error:  # e.g. an integer of more than 4,300 digits
+            self.report(line, path, f"invalid value: {' '.join(str(error).split())[:120]}")
+            value = None
         return YScalar(value, str(node.value), line, plain)
 
     def _mapping(self, node: MappingNode, path: str, line: int) -> YMap:
@@ -265,5 +362,6 @@ class _Converter:
         return entries
 
 
-__all__ = ["YAML_PARSERS", "YEntry", "YList", "YMap", "YNode", "YScalar", "YamlParser",
+__all__ = ["YAML_PARSERS", "YEntry", "YList", "YMap", "YNode", "YScalar", "YamlLimits",
+           "YamlParser",
            "parse_yaml", "yaml_loader"]
