@@ -34,6 +34,7 @@ from kb.divergence import Divergence
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.knowledge_base import KnowledgeBase
 from kb.matching import Description, MatchSide
+from kb.query_check import QueryLimits
 from kb.records import BeliefChange, BeliefRecord, Fact, Revision
 from kb.stores import STORES
 
@@ -48,6 +49,7 @@ __all__ = [
     "KnowledgeBase",
     "KnowledgeBaseError",
     "MatchSide",
+    "QueryLimits",
     "Revision",
     "UnknownNameError",
 ]

@@ -51,6 +51,7 @@ from kb.queries import (
     subject_facts,
     user_prefixes,
 )
+from kb.query_check import QueryLimits, check_query
 from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
 from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
@@ -780,7 +781,9 @@ class KnowledgeBase:
                 for _, _, s, how, step, cause in records
             ]
 
-    def sparql(self, query: str) -> list[dict[str, str | None]] | bool:
+    def sparql(
+        self, query: str, *, limits: QueryLimits | None = None, prefixed: bool = False
+    ) -> list[dict[str, str | None]] | bool:
         """Runs a user's raw SPARQL 1.1 query (SELECT, ASK, CONSTRUCT, DESCRIBE) as it is.
 
         Prefixes are preset: rdf, rdfs, owl, xsd, skos, oro, bahis, ``ex:`` for the domain's
@@ -788,13 +791,29 @@ class KnowledgeBase:
         (``agent:ALICE``). The default graph is empty: name graphs with ``GRAPH``. Values are
         full IRIs or literal lexical forms; CONSTRUCT gives subject/predicate/object rows.
 
+        The text is untrusted input (`kb.query_check`): updates are refused, and so is
+        ``SERVICE`` unless ``limits.allow_service``; nesting and length are bounded before the
+        parser sees them; with ``limits.max_rows`` the rows stream and the query stops past
+        the cap. Time is not bounded here: run the call in a child process with a deadline
+        where that matters (``bahis sparql`` does).
+
+        Args:
+            query: the SPARQL text.
+            limits: what the query may do (`QueryLimits`; its defaults when None).
+            prefixed: write IRIs under a preset prefix as ``ex:SHELF`` (for people reading
+                the results); full IRIs otherwise.
+
         Raises:
-            KnowledgeBaseError: a syntax error (one line).
+            KnowledgeBaseError: a syntax error, a refused update or SERVICE, a query beyond
+                the limits or past the row cap (one line).
         """
         if not isinstance(query, str):
             raise KnowledgeBaseError(f"a SPARQL query must be a string, got {query!r}")
+        limits = limits or QueryLimits()
+        check_query(query, limits)
         with self._lock:
-            result = self._backend.run(query, self._prefixes)
+            result = self._backend.run(query, self._prefixes, max_rows=limits.max_rows,
+                                       compact=prefixed)
         if isinstance(result, bool):
             return result
         variables, rows = result

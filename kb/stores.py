@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType
-from typing import NoReturn, Protocol, TypeGuard
+from typing import NoReturn, Protocol, TypeGuard, TypeVar
 
 import pyoxigraph as ox
 from oxrdflib import OxigraphStore
@@ -37,6 +37,7 @@ from rdflib.term import Node
 
 from kb.config import KBConfig
 from kb.errors import KnowledgeBaseError, UnknownNameError
+from kb.query_check import prefixed, readable_syntax_error
 
 Quad = tuple[Node, Node, Node, URIRef]
 """(subject, predicate, object, graph) in rdflib terms."""
@@ -49,6 +50,7 @@ FORMATS: Mapping[str, tuple[str, ox.RdfFormat]] = MappingProxyType(
 """Dataset formats: our name -> (rdflib's plugin name, Oxigraph's format)."""
 
 _PREPARED_CACHE_SIZE = 512
+T = TypeVar("T")
 
 
 @contextlib.contextmanager
@@ -97,8 +99,18 @@ class Backend(Protocol):
     def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
         """Runs one SELECT once per set of initial variable bindings; rows concatenated."""
 
-    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
-        """Runs a user's raw query: a bool for ASK, (variables, rows) otherwise."""
+    def run(
+        self, query: str, prefixes: Mapping[str, str], *, max_rows: int | None = None,
+        compact: bool = False,
+    ) -> bool | tuple[list[str], list[Row]]:
+        """Runs a user's raw query: a bool for ASK, (variables, rows) otherwise.
+
+        Args:
+            query: the text (already through `kb.query_check.check_query`).
+            prefixes: the preset prefixes.
+            max_rows: stop and raise once more rows than this come (None: no cap).
+            compact: write IRIs under a preset prefix as ``prefix:local``.
+        """
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
         """Removes then adds quads, as one transaction where the store has them."""
@@ -166,15 +178,26 @@ class MemoryBackend:
                 rows += _result_rows(self.dataset.query(prepared, initBindings=dict(binding)))
         return rows
 
-    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+    def run(
+        self, query: str, prefixes: Mapping[str, str], *, max_rows: int | None = None,
+        compact: bool = False,
+    ) -> bool | tuple[list[str], list[Row]]:
         try:
             self._checker.query(query, prefixes=dict(prefixes))
         except SyntaxError as error:
-            raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+            raise KnowledgeBaseError(readable_syntax_error(str(error), query, prefixes)) from None
         try:
             prepared = self._prepare(query, prefixes)
         except ParseException as error:
             raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+
+        def cell(term: Node | None) -> str | None:
+            if term is None:
+                return None
+            if compact and isinstance(term, URIRef):
+                return prefixed(str(term), prefixes)
+            return str(term)
+
         try:
             with rdflib_quiet():
                 result = self.dataset.query(prepared)
@@ -182,10 +205,17 @@ class MemoryBackend:
                     return bool(result.askAnswer)
                 if result.type in ("CONSTRUCT", "DESCRIBE"):
                     graph = result.graph if result.graph is not None else ()
-                    triples: list[Row] = [(str(s), str(p), str(o)) for s, p, o in graph]
+                    triples: list[Row] = [
+                        (cell(s), cell(p), cell(o)) for s, p, o in capped(graph, max_rows)
+                    ]
                     return ["subject", "predicate", "object"], triples
                 variables = [str(v) for v in result.vars or ()]
-                return variables, _result_rows(result)
+                rows: list[Row] = [
+                    tuple(cell(v) for v in row)
+                    for row in capped(result, max_rows)
+                    if isinstance(row, ResultRow)
+                ]
+                return variables, rows
         except OSError as error:  # e.g. a SERVICE clause whose endpoint cannot be reached
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 
@@ -239,6 +269,18 @@ def _to_ox(term: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
     if isinstance(term, BNode):
         return ox.BlankNode(str(term))
     raise KnowledgeBaseError(f"cannot store the RDF term {term!r}")
+
+
+def capped(items: Iterable[T], max_rows: int | None) -> Iterator[T]:
+    """The items of a streamed result, raising once there are more than ``max_rows`` (the
+    store stops computing the rest)."""
+    for count, item in enumerate(items, start=1):
+        if max_rows is not None and count > max_rows:
+            raise KnowledgeBaseError(
+                f"the query gives more than {max_rows:,} rows and was stopped (max_rows; "
+                "bahis sparql --max-rows N): add a LIMIT, or allow more"
+            )
+        yield item
 
 
 def bound(rows: Iterable[Row]) -> list[tuple[str, ...]]:
@@ -330,20 +372,34 @@ class OxigraphBackend:
             rows += [tuple(_ox_value(t) for t in solution) for solution in solutions]
         return rows
 
-    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+    def run(
+        self, query: str, prefixes: Mapping[str, str], *, max_rows: int | None = None,
+        compact: bool = False,
+    ) -> bool | tuple[list[str], list[Row]]:
+        def cell(term: ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple | None) -> str | None:
+            if term is None:
+                return None
+            if compact and isinstance(term, ox.NamedNode):
+                return prefixed(term.value, prefixes)
+            return term.value if not isinstance(term, ox.Triple) else str(term)
+
         try:
             result = self._store.query(query, prefixes=dict(prefixes))
             if isinstance(result, ox.QueryBoolean):
                 return bool(result)
             if isinstance(result, ox.QueryTriples):
                 triples: list[Row] = [
-                    (t.subject.value, t.predicate.value, t.object.value) for t in result
+                    (cell(t.subject), cell(t.predicate), cell(t.object))
+                    for t in capped(result, max_rows)
                 ]
                 return ["subject", "predicate", "object"], triples
             variables = [v.value for v in result.variables]
-            return variables, [tuple(_ox_value(t) for t in solution) for solution in result]
+            rows: list[Row] = [
+                tuple(cell(t) for t in solution) for solution in capped(result, max_rows)
+            ]
+            return variables, rows
         except SyntaxError as error:
-            raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
+            raise KnowledgeBaseError(readable_syntax_error(str(error), query, prefixes)) from None
         except OSError as error:
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 

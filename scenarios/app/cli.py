@@ -26,9 +26,14 @@ def _print_json(document: Any) -> None:
 
 
 def _situation(args: argparse.Namespace, *, play_events: bool = True):
-    from scenarios.world.situation import Situation, load_scenario
+    # the scenario is read before the world's heavy modules are imported: a bad file is
+    # reported in a second, not after the geometry stack has loaded
+    from scenarios.format.loader import load_scenario
 
-    situation = Situation(load_scenario(args.scenario))
+    scenario = load_scenario(args.scenario)
+    from scenarios.world.situation import Situation
+
+    situation = Situation(scenario)
     if play_events:
         situation.play()
     return situation
@@ -58,19 +63,37 @@ def cmd_divergence(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_sparql(args: argparse.Namespace) -> int:
+def _query_text(query: str) -> str:
+    """The query itself, or the text of the .rq/.sparql file it names."""
     from pathlib import Path
 
+    candidate = Path(query)
+    if len(query) >= 4096 or candidate.suffix not in {".rq", ".sparql"}:
+        return query
+    try:
+        return candidate.read_bytes().decode("utf-8-sig")
+    except FileNotFoundError:
+        raise BahisError(f"{query}: no such query file") from None
+    except IsADirectoryError:
+        raise BahisError(f"{query}: is a directory, not a query file") from None
+    except OSError as error:
+        raise BahisError(f"{query}: cannot read ({error.strerror})") from None
+    except UnicodeDecodeError as error:
+        raise BahisError(f"{query}: not UTF-8 text (byte {error.start})") from None
+
+
+def cmd_sparql(args: argparse.Namespace) -> int:
+    from kb import QueryLimits
+    from kb.query_check import check_query
+    from scenarios.app.isolated import run_isolated
     from scenarios.app.tables import rows_table
 
-    query = args.query
-    candidate = Path(query)
-    if len(query) < 4096 and candidate.suffix in {".rq", ".sparql"}:
-        if not candidate.is_file():
-            raise BahisError(f"{query}: no such query file")
-        query = candidate.read_text(encoding="utf-8")
-    situation = _situation(args)
-    result = situation.kb.sparql(query)
+    query = _query_text(args.query)
+    limits = QueryLimits(allow_service=args.allow_service, max_rows=args.max_rows)
+    check_query(query, limits)  # refused before the world is built
+    kb = _situation(args).kb
+    result = run_isolated(lambda: kb.sparql(query, limits=limits, prefixed=not args.json),
+                          timeout_s=args.timeout, memory_mb=args.max_memory, what="the query")
     if args.json:
         _print_json(result)
     elif isinstance(result, bool):
@@ -168,6 +191,16 @@ def _fraction(text: str) -> float:
     return value
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text}")
+    return value
+
+
 def _positive(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -204,6 +237,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    from scenarios.format.loader import load_scenario
+
+    load_scenario(args.scenario)  # a bad file fails here, before the demo's heavy imports
     from scenarios.app.demo import run_demo
 
     return run_demo(args.scenario, out=sys.stdout)
@@ -242,6 +278,15 @@ def _parser() -> argparse.ArgumentParser:
 
     sparql = command("sparql", cmd_sparql, "run a SPARQL 1.1 query over the dataset")
     sparql.add_argument("query", metavar="QUERY_OR_FILE", help="a query, or a .rq/.sparql file")
+    sparql.add_argument("--timeout", type=_positive_float, default=10.0, metavar="SECONDS",
+                        help="stop the query after this long (default 10)")
+    sparql.add_argument("--max-rows", type=_positive, default=10_000, metavar="N",
+                        help="refuse a result of more rows than this (default 10000)")
+    sparql.add_argument("--max-memory", type=_positive, default=1024, metavar="MB",
+                        help="stop the query when it needs more memory than this (default 1024)")
+    sparql.add_argument("--allow-service", action="store_true",
+                        help="run SERVICE clauses (federated queries over the network, within "
+                        "--timeout); refused by default")
 
     validate = command("validate", cmd_validate,
                        "check an ontology or scenario file and report every problem",

@@ -320,7 +320,8 @@ class _Converter:
             self.report(line, path, f"invalid value: {reason}")
             value = None
         except ValueError as error:  # e.g. an integer of more than 4,300 digits
-            self.report(line, path, f"invalid value: {' '.join(str(error).split())[:120]}")
+            reason = " ".join(str(error).split(";")[0].split())[:120]
+            self.report(line, path, f"invalid value: {reason}")
             value = None
         return YScalar(value, str(node.value), line, plain)
 
