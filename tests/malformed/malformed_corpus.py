@@ -287,7 +287,7 @@ CASES: tuple[Case, ...] = (
     Case("oversized_yaml", "scenario", ".yaml", oversized_yaml),
     Case("huge_integer_digits", "scenario", ".yaml", huge_integer_digits),
     Case("unknown_tag", "scenario", ".yaml", unknown_tag),
-    Case("huge_position", "scenario", ".yaml", huge_position, semantic=True),
+    Case("huge_position", "scenario", ".yaml", huge_position),
     Case("huge_furniture", "scenario", ".yaml", huge_furniture, semantic=True),
     Case("deep_list_ttl", "ontology", ".ttl", deep_list_ttl),
     Case("deep_bnode_ttl", "ontology", ".ttl", deep_bnode_ttl),
