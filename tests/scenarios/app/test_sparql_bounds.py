@@ -1,7 +1,9 @@
 """``bahis sparql`` on hostile queries: each answers in one line, exit 2, within its timeout,
-and never crashes (exit 139) or hangs, as a real process (a crash must not take pytest down).
+and never crashes (exit 139) or hangs.
 
-The processes run three at a time, once per module; each test reads its own outcome.
+The queries that used to crash or hang the process run as real processes (a crash must not
+take pytest down), three at a time, once per module; each test reads its own outcome. The
+refusals that happen before any query runs, and the formatting, run in-process.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+from scenarios.app.cli import main
 
 REPO = Path(__file__).resolve().parents[3]
 CROSS = "GRAPH ?a { ?s ?p ?o } GRAPH ?b { ?s2 ?p2 ?o2 } GRAPH ?c { ?s3 ?p3 ?o3 }"
@@ -69,8 +73,6 @@ def _files(folder: Path) -> dict[str, Path]:
 
     triple = "{ ?s ?p ?o }"
     return {
-        "latin1": write("latin1.rq",
-                        "SELECT * WHERE { ?s rdfs:label 'caf\xe9' }".encode("latin-1")),
         "braces": write("braces.rq", "SELECT * WHERE " + "{ " * 2500 + "?s ?p ?o" + " }" * 2500),
         "parens": write("parens.rq", "SELECT * WHERE { ?s ?p ?o FILTER(" + "(" * 5000 + "?o"
                         + ")" * 5000 + ") }"),
@@ -86,13 +88,10 @@ def outcomes(tmp_path_factory: pytest.TempPathFactory, silent_endpoint: str
              ) -> dict[str, Outcome]:
     files = _files(tmp_path_factory.mktemp("queries"))
     cases = {
-        "latin1": ["sparql", "flat", str(files["latin1"])],
         "braces": ["sparql", "flat", str(files["braces"])],
         "parens": ["sparql", "flat", str(files["parens"])],
         "unions": ["sparql", "flat", str(files["unions"])],
         "minus": ["sparql", "flat", str(files["minus"])],
-        "service": ["sparql", "flat", f"SELECT * WHERE {{ SERVICE <{silent_endpoint}> "
-                    "{ ?s ?p ?o } }"],
         "service_allowed": ["sparql", "flat", "--allow-service", "--timeout", "3",
                             f"SELECT * WHERE {{ SERVICE <{silent_endpoint}> {{ ?s ?p ?o }} }}"],
         "cross_product": ["sparql", "flat", f"SELECT * WHERE {{ {CROSS} }}"],
@@ -100,14 +99,6 @@ def outcomes(tmp_path_factory: pytest.TempPathFactory, silent_endpoint: str
                  f"SELECT (COUNT(*) AS ?n) WHERE {{ {CROSS} }}"],
         "memory": ["sparql", "flat", "--max-memory", "100", "--timeout", "60",
                    f"SELECT * WHERE {{ {CROSS} }} ORDER BY ?o ?o2 ?o3 LIMIT 1"],
-        "small_cap": ["sparql", "flat", "--max-rows", "3",
-                      "SELECT ?o WHERE { GRAPH agent:ALICE { ?o oro:isOn ?w } }"],
-        "update": ["sparql", "flat", "INSERT DATA { GRAPH graph:robot { ex:A ex:b ex:C } }"],
-        "bad_prefix": ["sparql", "flat", "SELECT * WHERE { ?s nope:p ?o }"],
-        "bad_token": ["sparql", "flat", "SELECT * WHERE { ?s ?p ?o FILTER(?o = ) }"],
-        "text": ["sparql", "flat", "SELECT ?o ?w WHERE { GRAPH agent:ALICE { ?o oro:isOn ?w } }"],
-        "json": ["sparql", "flat", "--json",
-                 "SELECT ?o ?w WHERE { GRAPH agent:ALICE { ?o oro:isOn ?w } }"],
     }
     with ThreadPoolExecutor(max_workers=3) as pool:
         futures = {name: pool.submit(_bahis, *args) for name, args in cases.items()}
@@ -123,8 +114,11 @@ def _refused(outcome: Outcome, *words: str) -> str:
     return lines[0]
 
 
-def test_a_query_file_that_is_not_utf8_is_one_line(outcomes: dict[str, Outcome]) -> None:
-    assert "latin1.rq: not UTF-8 text (byte" in _refused(outcomes["latin1"])
+def _in_process(capsys: pytest.CaptureFixture[str], *args: str) -> Outcome:
+    started = time.monotonic()
+    code = main(list(args))
+    captured = capsys.readouterr()
+    return Outcome(code, captured.out, captured.err, time.monotonic() - started)
 
 
 @pytest.mark.parametrize("case", ["braces", "parens", "unions", "minus"])
@@ -133,10 +127,6 @@ def test_deep_or_long_queries_are_refused_before_the_parser_crashes(
 ) -> None:
     line = _refused(outcomes[case])
     assert "nested deeper than 100 levels" in line or "more than 1,000 operators" in line
-
-
-def test_service_is_refused_by_default(outcomes: dict[str, Outcome]) -> None:
-    _refused(outcomes["service"], "SERVICE is refused", "--allow-service")
 
 
 def test_an_allowed_service_on_a_silent_endpoint_stops_at_the_timeout(
@@ -149,10 +139,6 @@ def test_a_cross_product_stops_at_the_row_cap(outcomes: dict[str, Outcome]) -> N
     _refused(outcomes["cross_product"], "more than 10,000 rows", "--max-rows")
 
 
-def test_the_row_cap_is_configurable(outcomes: dict[str, Outcome]) -> None:
-    _refused(outcomes["small_cap"], "more than 3 rows")
-
-
 def test_a_slow_query_stops_at_its_timeout(outcomes: dict[str, Outcome]) -> None:
     _refused(outcomes["slow"], "longer than 3 s")
 
@@ -161,27 +147,51 @@ def test_a_query_that_needs_too_much_memory_is_stopped(outcomes: dict[str, Outco
     _refused(outcomes["memory"], "more than 100 MB", "--max-memory")
 
 
-def test_updates_are_refused_with_a_message_that_says_so(outcomes: dict[str, Outcome]) -> None:
-    _refused(outcomes["update"], "SPARQL updates are refused (INSERT")
-
-
-def test_syntax_errors_are_one_readable_line(outcomes: dict[str, Outcome]) -> None:
-    prefix = _refused(outcomes["bad_prefix"], "unknown prefix 'nope:'", "column 21")
-    assert "ex" in prefix.split("preset:")[1]
-    token = _refused(outcomes["bad_token"], "line 1, column")
-    assert "\\u{" not in token and "..=" not in token and "[_]" not in token
-
-
 def test_no_case_crashes_the_process(outcomes: dict[str, Outcome]) -> None:
-    crashed = {name: o.code for name, o in outcomes.items() if o.code not in (0, 2)}
+    crashed = {name: o.code for name, o in outcomes.items() if o.code != 2}
     assert not crashed
 
 
-def test_results_use_the_preset_prefixes_and_json_keeps_full_iris(
-    outcomes: dict[str, Outcome],
+def test_a_query_file_that_is_not_utf8_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    text, json_out = outcomes["text"], outcomes["json"]
-    assert text.code == 0 and json_out.code == 0, (text.stderr, json_out.stderr)
+    path = tmp_path / "latin1.rq"
+    path.write_bytes("SELECT * WHERE { ?s rdfs:label 'caf\xe9' }".encode("latin-1"))
+    assert "latin1.rq: not UTF-8 text (byte 35)" in _refused(_in_process(capsys, "sparql",
+                                                                           "flat", str(path)))
+
+
+def test_service_and_updates_are_refused_before_the_world_is_built(
+    capsys: pytest.CaptureFixture[str], silent_endpoint: str
+) -> None:
+    service = f"SELECT * WHERE {{ SERVICE <{silent_endpoint}> {{ ?s ?p ?o }} }}"
+    outcome = _in_process(capsys, "sparql", "no-such-scenario", service)
+    _refused(outcome, "SERVICE is refused", "--allow-service")
+    update = "INSERT DATA { GRAPH graph:robot { ex:A ex:b ex:C } }"
+    _refused(_in_process(capsys, "sparql", "flat", update), "SPARQL updates are refused (INSERT")
+
+
+def test_the_row_cap_is_configurable(capsys: pytest.CaptureFixture[str]) -> None:
+    query = "SELECT ?o WHERE { GRAPH agent:ALICE { ?o oro:isOn ?w } }"
+    _refused(_in_process(capsys, "sparql", "flat", "--max-rows", "3", query), "more than 3 rows")
+
+
+def test_syntax_errors_are_one_readable_line(capsys: pytest.CaptureFixture[str]) -> None:
+    bad_prefix = _in_process(capsys, "sparql", "flat", "SELECT * WHERE { ?s nope:p ?o }")
+    line = _refused(bad_prefix, "unknown prefix 'nope:'", "column 21")
+    assert "ex" in line.split("preset:")[1]
+    bad_token = _in_process(capsys, "sparql", "flat", "SELECT * WHERE { ?s ?p ?o FILTER(?o = ) }")
+    line = _refused(bad_token, "line 1, column", "expected one of")
+    assert "\\u{" not in line and "..=" not in line and "[_]" not in line
+
+
+def test_results_use_the_preset_prefixes_and_json_keeps_full_iris(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    query = "SELECT ?o ?w WHERE { GRAPH agent:ALICE { ?o oro:isOn ?w } }"
+    text = _in_process(capsys, "sparql", "flat", query)
+    as_json = _in_process(capsys, "sparql", "flat", query, "--json")
+    assert text.code == 0 and as_json.code == 0, (text.stderr, as_json.stderr)
     assert "ex:BLUE_BOTTLE" in text.stdout and "ex:SHELF" in text.stdout
     assert "http://example.org/flat#" not in text.stdout
-    assert '"http://example.org/flat#BLUE_BOTTLE"' in json_out.stdout
+    assert '"http://example.org/flat#BLUE_BOTTLE"' in as_json.stdout
