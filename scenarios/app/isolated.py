@@ -11,6 +11,7 @@ pipe. POSIX only (``os.fork``), like the rest of the command line's worker handl
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import pickle
 import resource
@@ -73,6 +74,7 @@ def _child(work: Callable[[], object], read_fd: int, write_fd: int, ceiling: int
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)  # a native crash's message must not reach the user's terminal:
         os.dup2(devnull, 2)  # the parent says what happened, in one line
+        faulthandler.disable()  # (it may hold its own copy of the terminal's descriptor)
         soft, hard = resource.getrlimit(resource.RLIMIT_DATA)
         if hard == resource.RLIM_INFINITY or ceiling < hard:
             resource.setrlimit(resource.RLIMIT_DATA, (ceiling, hard))
@@ -133,7 +135,8 @@ def _crashed(what: str, status: int, memory_mb: int) -> BahisError:
         name = signal.Signals(number).name
         return BahisError(f"{what} crashed the query engine ({name}); it is probably too "
                           "deeply nested or too long: simplify it")
-    return BahisError(f"{what} failed in its worker process (exit {os.waitstatus_to_exitcode(status)})")
+    code = os.waitstatus_to_exitcode(status)
+    return BahisError(f"{what} failed in its worker process (exit {code})")
 
 
 __all__ = ["run_isolated"]
