@@ -179,14 +179,18 @@ def parse_yaml(text: str, file: str, parser: YamlParser = "auto",
     for composer in composers:
         loader = None
         try:
-            beyond = _beyond_limits(yaml.parse(text, Loader=composer), file, limits)
-            if beyond is not None:
-                return None, [beyond]
+            if "*" in text:  # an alias may expand: count what the document would hold first
+                beyond = _beyond_limits(yaml.parse(text, Loader=composer), file, limits)
+                if beyond is not None:
+                    return None, [beyond]
             loader = composer(text)  # the pure-Python reader refuses a NUL byte right here
             root = loader.get_single_node()
             break
         except yaml.YAMLError as error:
             failure = error
+        except RecursionError:  # the pure-Python composer, nested deeper than ~490 levels:
+            located = _beyond_limits(yaml.parse(text, Loader=yaml.SafeLoader), file, limits)
+            return None, [located or Problem(file, None, "", _beyond(_too_deep(limits)))]
         finally:
             if loader is not None:
                 loader.dispose()
@@ -194,13 +198,34 @@ def parse_yaml(text: str, file: str, parser: YamlParser = "auto",
         return None, [_syntax_error(failure, file, text)]
     if root is None:
         return None, []
-    converter = _Converter(file)
-    return converter.convert(root, ""), converter.problems
+    converter = _Converter(file, limits.max_depth)
+    try:
+        return converter.convert(root, ""), converter.problems
+    except _TooDeep as deep:
+        return None, [Problem(file, deep.line, "", _beyond(_too_deep(limits)))]
+
+
+class _TooDeep(Exception):
+    """The conversion went deeper than ``max_depth`` (at ``line``): stop it, report once."""
+
+    def __init__(self, line: int) -> None:
+        super().__init__(line)
+        self.line = line
+
+
+def _too_deep(limits: YamlLimits) -> str:
+    return f"nested deeper than {limits.max_depth} levels (max_depth)"
+
+
+def _beyond(reason: str) -> str:
+    return f"YAML document beyond the loader's limits: {reason}"
 
 
 def _beyond_limits(events: Iterable[Event], file: str, limits: YamlLimits) -> Problem | None:
     """The first limit the document crosses, found from its parser events (iteratively: no
-    recursion, nothing composed), or None.
+    recursion, nothing composed), or None. Only run when the text may hold an alias (a ``*``):
+    without one, the composed document is as large as the file, and the conversion checks
+    the depth itself (the pass costs a third of composing a 10,000-object scenario).
 
     The expanded size of an anchored node is known when its last event has passed, which is
     before any alias can refer to it (YAML has no forward references; an alias to a node still
@@ -213,8 +238,7 @@ def _beyond_limits(events: Iterable[Event], file: str, limits: YamlLimits) -> Pr
         if isinstance(event, CollectionStartEvent):
             depth += 1
             if depth > limits.max_depth:
-                return _limit(file, event, f"nested deeper than {limits.max_depth} levels "
-                              "(max_depth)")
+                return _limit(file, event, _too_deep(limits))
             open_anchors.append((event.anchor, nodes))
             nodes += 1
         elif isinstance(event, CollectionEndEvent):
@@ -240,7 +264,7 @@ def _beyond_limits(events: Iterable[Event], file: str, limits: YamlLimits) -> Pr
 
 def _limit(file: str, event: Event, reason: str) -> Problem:
     line = event.start_mark.line + 1 if event.start_mark is not None else None
-    return Problem(file, line, "", f"YAML document beyond the loader's limits: {reason}")
+    return Problem(file, line, "", _beyond(reason))
 
 
 def _syntax_error(error: yaml.YAMLError, file: str, text: str) -> Problem:
@@ -279,8 +303,10 @@ def yaml_loader(parser: YamlParser = "auto") -> type[yaml.SafeLoader] | type[yam
 class _Converter:
     """PyYAML nodes to `YNode` trees, collecting the problems PyYAML's loader would ignore."""
 
-    def __init__(self, file: str) -> None:
+    def __init__(self, file: str, max_depth: int = YamlLimits.max_depth) -> None:
         self.file = file
+        self.max_depth = max_depth
+        self._depth = 0
         self.problems: list[Problem] = []
         self._constructor = SafeConstructor()
         self._active: set[int] = set()
@@ -295,7 +321,10 @@ class _Converter:
         if id(node) in self._active:
             self.report(line, path, "recursive alias: a node cannot contain itself")
             return YScalar(None, "", line)
+        if self._depth >= self.max_depth:
+            raise _TooDeep(line)
         self._active.add(id(node))
+        self._depth += 1
         try:
             if isinstance(node, MappingNode):
                 return self._mapping(node, path, line)
@@ -304,6 +333,7 @@ class _Converter:
                 line,
             )
         finally:
+            self._depth -= 1
             self._active.discard(id(node))
 
     def _scalar(self, node: ScalarNode, path: str, line: int) -> YScalar:
