@@ -16,11 +16,13 @@ is located at the same line, in libyaml's words.
 Scalars keep both the YAML 1.1 value (``on`` and ``no`` are booleans there) and the text as
 written, so a field that expects a name can take ``NO`` or ``ON`` literally.
 
-Before anything is composed, one pass over the parser's events (flat, no recursion) enforces
-`YamlLimits`: how deep collections nest, how many aliases the document uses, and how many nodes
-it holds once every alias is expanded. A "billion laughs" file of 600 bytes, an alias bomb or a
-chain of ``<<`` merges that doubles at each level is refused there, in microseconds, with the
-line where the limit was crossed, instead of growing to gigabytes in the conversion.
+`YamlLimits` bound what a document may hold: its size, how deep collections nest (checked
+during the conversion, which recurses), how many aliases it uses and how many nodes it holds
+once every alias is expanded. When the text may hold an alias, one pass over the parser's
+events (flat, no recursion, nothing composed) counts these first: a "billion laughs" file of
+600 bytes, an alias bomb or a chain of ``<<`` merges that doubles at each level is refused
+there, in microseconds, with the line where the limit was crossed, instead of growing to
+gigabytes in the conversion.
 
 >>> root, problems = parse_yaml("a: 1\\nb: [x, 2.5]\\n", "f.yaml")
 >>> root.get("b").items[1].value, root.get("b").line, problems
