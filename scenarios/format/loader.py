@@ -42,7 +42,8 @@ SUFFIXES = (".yaml", ".yml")
 TOP_KEYS = ("name", "ontology", "namespace", "shapes", "rooms", "doors", "furniture", "objects",
             "agents", "events", "beliefs", "tasks")
 REQUIRED_KEYS = ("ontology", "rooms", "furniture", "objects", "agents")
-_IRI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:\S*[#/:]$")
+_IRI = re.compile(r'^[A-Za-z][A-Za-z0-9+.-]*:[^\x00-\x20<>"{}|^`\\]*[#/:]$')
+"""An absolute IRI ending in '#', '/' or ':', without the characters IRIs cannot hold."""
 
 
 def bundled_scenarios() -> list[str]:

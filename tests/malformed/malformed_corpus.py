@@ -160,6 +160,11 @@ def huge_integer_digits() -> bytes:
     return _yaml(text)
 
 
+def bad_namespace_iri() -> bytes:
+    return _yaml(_flat_yaml().replace("ontology: flat",
+                                      'ontology: flat\nnamespace: "http://example.org/fl<a>t#"', 1))
+
+
 def unknown_tag() -> bytes:
     return _yaml(_flat_yaml().replace("ontology: flat", "ontology: !!python/object:os.system ls",
                                       1))
@@ -286,6 +291,7 @@ CASES: tuple[Case, ...] = (
     Case("binary_yaml", "scenario", ".yaml", binary_yaml),
     Case("oversized_yaml", "scenario", ".yaml", oversized_yaml),
     Case("huge_integer_digits", "scenario", ".yaml", huge_integer_digits),
+    Case("bad_namespace_iri", "scenario", ".yaml", bad_namespace_iri),
     Case("unknown_tag", "scenario", ".yaml", unknown_tag),
     Case("huge_position", "scenario", ".yaml", huge_position),
     Case("huge_furniture", "scenario", ".yaml", huge_furniture, semantic=True),
