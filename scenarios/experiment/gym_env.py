@@ -11,8 +11,9 @@ simulated dialogue of `scenarios.simulation.runner` is exposed through Gymnasium
   (booleans, the sb3-contrib convention) and ``info["action_mask"]`` (int8, the form
   ``Discrete.sample(mask=...)`` takes);
 - **reward** (spec/experiment.md): −1 per system turn, +20 on the step that ends the dialogue
-  with exactly the user's command executed, so an episode's return is the dialogue's reward of
-  `scenarios.simulation.metrics.RewardConfig`.
+  with exactly the user's command executed (and, with ``RewardConfig(repair_bonus=...)``, the
+  bonus when a false-belief dialogue ends with her belief repaired), so an episode's return is
+  the dialogue's reward of `scenarios.simulation.metrics.RewardConfig`.
 
 An episode is the dialogue loop of `scenarios.simulation.runner.DialogueRunner` with the policy
 taken out: the same world reset, the same task, user profile and random streams for a given seed and
@@ -79,7 +80,7 @@ from scenarios.simulation.runner import (
     judge,
     streams,
 )
-from scenarios.simulation.tasks import Task, is_fb_index, prepare
+from scenarios.simulation.tasks import Task, belief_agrees, is_fb_index, prepare
 from scenarios.simulation.user import SimulatedUser
 
 ENV_ID = "bahis/Dialogue-v0"
@@ -292,14 +293,15 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
                 manager.observe(observation.nbest)
         length = len(manager.turns)
         reward_config = self.config.simulation.reward
-        success = False
+        success = agrees = False
         if end is not None:
             _, success, end = judge(turn, end, task)
-        total = reward_config.reward(length, success)
+            agrees = belief_agrees(self.world.runner.kb, task)
+        total = reward_config.reward(length, success, repaired=agrees and task.kind == "fb")
         reward, self._reward = total - self._reward, total
         if end is not None:
             self.outcome = Outcome(self._index, task.kind, success, length, total, end,
-                                   profile.name, task.id)
+                                   profile.name, task.id, agrees)
             self._admissible = ()
         elif manager.memory.turn >= self._dialogue.max_turns:
             self._admissible = ("bye",)  # the manager's own turn cap (DialogueManager.respond)

@@ -18,6 +18,14 @@ score interval (a proportion: it stays within [0, 1] and behaves near 0 and 1);
 ``method="bootstrap"`` gives a percentile bootstrap over dialogues for all three (``n_boot``
 resamples, seeded) instead. With fewer than two dialogues the interval is the mean itself.
 
+Belief repair (RepR): after every dialogue, whether the user's belief about the task object's
+location agrees with the robot's (no divergence about it in the knowledge base), measured when
+the dialogue ends, before the robot carries the command out (what the dialogue told her, not what
+she sees afterwards). On FB tasks it is the share of false beliefs the dialogue repaired; classic
+tasks start without one, so their rate says whether a dialogue ever leaves her misinformed. A
+proportion with the Wilson interval, like SuccR. ``RewardConfig(repair_bonus=...)`` pays a bonus
+when an FB dialogue ends with her belief repaired (0 by default: the study's reward).
+
 The oracle and random bounds are in `scenarios.simulation.bounds`.
 """
 
@@ -50,16 +58,34 @@ class RewardConfig:
         turn_penalty: reward per charged system turn (subtracted).
         success_reward: reward of the right execution.
         uncharged_turns: system turns not charged (0 here; 2 in the study's table).
+        repair_bonus: paid at the end of a false-belief dialogue that leaves the user's belief
+            about the task object repaired (0: the study's reward, which never asks).
     """
 
     turn_penalty: float = 1.0
     success_reward: float = 20.0
     uncharged_turns: int = 0
+    repair_bonus: float = 0.0
 
-    def reward(self, length: int, success: bool) -> float:
-        """The cumulative reward of a dialogue of ``length`` system turns."""
+    def __post_init__(self) -> None:
+        for name in ("turn_penalty", "success_reward", "repair_bonus"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise MetricsError(f"RewardConfig.{name} must be a finite number, got {value!r}")
+
+    def reward(self, length: int, success: bool, repaired: bool = False) -> float:
+        """The cumulative reward of a dialogue of ``length`` system turns; ``repaired``: it was
+        a false-belief dialogue and it ended with her belief repaired (`repair_bonus`).
+
+        >>> RewardConfig(repair_bonus=5).reward(4, True, repaired=True)
+        21.0
+        """
         charged = max(0, length - self.uncharged_turns)
-        return (self.success_reward if success else 0.0) - self.turn_penalty * charged
+        total = (self.success_reward if success else 0.0) - self.turn_penalty * charged
+        if repaired and self.repair_bonus:
+            total += self.repair_bonus
+        return total
 
 
 @dataclass(frozen=True)
@@ -75,6 +101,8 @@ class Outcome:
         end: how it ended (`ENDS`).
         profile: the simulated user's profile name.
         task: the task id.
+        repaired: her belief about the task object's location agrees with the robot's when the
+            dialogue ends (on an FB task: her false belief was repaired); None: not measured.
     """
 
     index: int
@@ -85,6 +113,7 @@ class Outcome:
     end: str
     profile: str = ""
     task: str = ""
+    repaired: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -158,31 +187,38 @@ def wilson_interval(successes: int, n: int, level: float = 0.95) -> Estimate:
 
 @dataclass(frozen=True)
 class KindMetrics:
-    """Avg.R, Length and SuccR of one task kind."""
+    """Avg.R, Length and SuccR of one task kind, and the belief repair rate (RepR, over the
+    dialogues where it was measured; NaN when none)."""
 
     dialogues: int
     avg_reward: Estimate
     length: Estimate
     success_rate: Estimate
+    belief_repair: Estimate = Estimate(float("nan"), float("nan"), float("nan"), 0)
 
     def as_json(self) -> dict[str, object]:
-        """``{"dialogues", "avg_reward", "avg_length", "success_rate", "ci": {...}}``."""
+        """``{"dialogues", "avg_reward", "avg_length", "success_rate", "belief_repair",
+        "ci": {...}}``."""
         return {
             "dialogues": self.dialogues,
             "avg_reward": _round(self.avg_reward.mean),
             "avg_length": _round(self.length.mean),
             "success_rate": _round(self.success_rate.mean),
+            "belief_repair": _round(self.belief_repair.mean),
             "ci": {
                 "avg_reward": [_round(self.avg_reward.lo), _round(self.avg_reward.hi)],
                 "avg_length": [_round(self.length.lo), _round(self.length.hi)],
                 "success_rate": [_round(self.success_rate.lo), _round(self.success_rate.hi)],
+                "belief_repair": [_round(self.belief_repair.lo), _round(self.belief_repair.hi)],
             },
         }
 
     def as_table(self) -> dict[str, list[float]]:
-        """The evaluate --json form: ``{"avg_reward": [mean, lo, hi], "length": ..., ...}``."""
+        """The evaluate --json form: ``{"avg_reward": [mean, lo, hi], "length": ...,
+        "success_rate": ..., "belief_repair": ...}``."""
         return {"avg_reward": self.avg_reward.as_list(), "length": self.length.as_list(),
-                "success_rate": self.success_rate.as_list()}
+                "success_rate": self.success_rate.as_list(),
+                "belief_repair": self.belief_repair.as_list()}
 
 
 def summarise(outcomes: Iterable[Outcome], level: float = 0.95, method: str = "t",
@@ -198,12 +234,15 @@ def summarise(outcomes: Iterable[Outcome], level: float = 0.95, method: str = "t
             return confidence_interval(values, level, method, rng)
 
         successes = [1.0 if o.success else 0.0 for o in chosen]
+        repairs = [1.0 if o.repaired else 0.0 for o in chosen if o.repaired is not None]
         result[kind] = KindMetrics(
             dialogues=len(chosen),
             avg_reward=ci([o.reward for o in chosen]),
             length=ci([float(o.length) for o in chosen]),
             success_rate=(wilson_interval(int(sum(successes)), len(chosen), level)
                           if method == "t" else ci(successes)),
+            belief_repair=(wilson_interval(int(sum(repairs)), len(repairs), level)
+                           if method == "t" else ci(repairs)),
         )
     return result
 

@@ -56,7 +56,14 @@ from scenarios.simulation.bounds import begin_dialogue, bound_policy
 from scenarios.simulation.channel import Channel, ChannelConfig
 from scenarios.simulation.metrics import KindMetrics, Outcome, RewardConfig, ends, summarise
 from scenarios.simulation.profiles import TEST_PROFILES, UserProfile
-from scenarios.simulation.tasks import Task, TaskConfig, TaskSampler, is_fb_index, prepare
+from scenarios.simulation.tasks import (
+    Task,
+    TaskConfig,
+    TaskSampler,
+    belief_agrees,
+    is_fb_index,
+    prepare,
+)
 from scenarios.simulation.user import SimulatedUser, UserTurn
 from scenarios.simulation.utterances import UserRealiser
 from scenarios.world.execution import ExecutionConfig, ExecutionError, execute
@@ -296,10 +303,12 @@ class DialogueRunner:
                 turns[-1].user = heard.record
                 turns.append(Turn(self._system(turn)))
         command, success, end = judge(turn, end, task)
+        agrees = belief_agrees(self.kb, task)  # before the command is carried out
         report = self._execute(command, index) if command is not None else None
         length = len(manager.turns)
-        outcome = Outcome(index, task.kind, success, length,
-                          config.reward.reward(length, success), end, profile.name, task.id)
+        reward = config.reward.reward(length, success, repaired=agrees and task.kind == "fb")
+        outcome = Outcome(index, task.kind, success, length, reward, end, profile.name, task.id,
+                          agrees)
         if not self.log:
             return outcome, None
         return outcome, {
@@ -308,6 +317,7 @@ class DialogueRunner:
             "turns": [{"system": t.system, "user": t.user} for t in turns],
             "execution": report,
             "success": success, "length": length, "reward": outcome.reward, "end": end,
+            "repaired": agrees,
         }
 
     def _hear(self, said: UserTurn, channel: Channel, rng: np.random.Generator,
@@ -421,10 +431,11 @@ class SimulationResult:
         """The ``simulate --json`` document of spec/interfaces.md::
 
             {"policy", "dialogues", "avg_reward", "avg_length", "success_rate",
-             "by_task": {"classic": {...}, "fb": {...}}}
+             "by_task": {"classic": {...}, "fb": {...}}, "belief_repair"}
 
-        each ``by_task`` entry with the same three figures, its ``dialogues`` and ``ci`` (the
-        95% intervals). ``extended`` adds the ALL intervals, the run's parameters, how the
+        each ``by_task`` entry with the same four figures, its ``dialogues`` and ``ci`` (the
+        95% intervals); ``belief_repair`` is the share of dialogues that end with the user's
+        belief about the task object agreeing with the robot's (on FB tasks: repaired). ``extended`` adds the ALL intervals, the run's parameters, how the
         dialogues ended and the throughput.
         """
         overall = self.metrics["all"]
@@ -436,6 +447,7 @@ class SimulationResult:
             "success_rate": round(overall.success_rate.mean, 4),
             "by_task": {"classic": self.metrics["classic"].as_json(),
                         "fb": self.metrics["fb"].as_json()},
+            "belief_repair": round(overall.belief_repair.mean, 4),
         }
         if self.config.channel.error_model != "uniform":
             channel = self.config.channel

@@ -308,6 +308,13 @@ def classify(kb: object, task: Task) -> Task:
                 origin=task.origin, injected=task.injected, kind=kind)
 
 
+def belief_agrees(kb: object, task: Task) -> bool:
+    """Whether the user's belief about the task object's location agrees with the robot's now
+    (no divergence about it): at the end of an FB dialogue, whether her false belief was
+    repaired."""
+    return not any(d.subject == task.object for d in kb.divergences(task.user))  # type: ignore[attr-defined]
+
+
 def task_counts(tasks: Sequence[Task]) -> dict[str, int]:
     """How many tasks of each kind."""
     return {kind: sum(1 for t in tasks if t.kind == kind) for kind in TASK_KINDS}
@@ -321,6 +328,7 @@ __all__ = [
     "TaskConfig",
     "TaskError",
     "TaskSampler",
+    "belief_agrees",
     "classify",
     "is_fb_index",
     "prepare",

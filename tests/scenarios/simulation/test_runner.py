@@ -40,7 +40,7 @@ def test_the_json_has_the_interface_shape(logged):
     result, _ = logged
     document = result.as_json()
     assert list(document) == ["policy", "dialogues", "avg_reward", "avg_length",
-                              "success_rate", "by_task"]
+                              "success_rate", "by_task", "belief_repair"]
     assert document["policy"] == "hdc" and document["dialogues"] == 12
     assert set(document["by_task"]) == {"classic", "fb"}
     assert document["by_task"]["fb"]["dialogues"] + document["by_task"]["classic"][
