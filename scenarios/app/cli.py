@@ -156,6 +156,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         _print_json(result.as_json())
     else:
         print(study_table({args.policy.upper(): result.metrics}))
+        print("belief repair (her belief about the task object agrees with the robot's at the "
+              "end): " + ", ".join(
+                  f"{kind.upper()} {m.belief_repair.mean:.2f} [{m.belief_repair.lo:.2f}, "
+                  f"{m.belief_repair.hi:.2f}]" for kind, m in result.metrics.items()))
         print(f"{result.dialogues} dialogues in {result.elapsed_s:.1f} s "
               f"({result.dialogues_per_s:.0f}/s)")
     return 0
@@ -165,6 +169,13 @@ def _fraction(text: str) -> float:
     value = float(text)
     if not 0.0 <= value <= 1.0:
         raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text}")
+    return value
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
     return value
 
 
@@ -194,7 +205,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     result = evaluate(args.scenario, seeds=args.seeds, test_dialogues=args.test_dialogues,
                       workers=args.workers, out_dir=args.out,
-                      config=EvaluationConfig(curve_dialogues=args.curve_dialogues),
+                      config=EvaluationConfig(curve_dialogues=args.curve_dialogues,
+                                              repair_bonus=args.repair_bonus),
                       progress=not args.json)
     if args.json:
         _print_json(evaluation_json(result))
@@ -305,6 +317,10 @@ def _parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--curve-dialogues", type=_positive, default=150,
                           help="length of the learning curves (default 150)")
     evaluate.add_argument("--out", metavar="DIR", help="write report.md, evaluation.json, PNGs")
+    evaluate.add_argument("--repair-bonus", type=_finite, default=0.0, metavar="B",
+                          help="also train the learnt configurations with this reward bonus "
+                          "for a repaired false belief and report them beside the others "
+                          "(default 0: not run)")
 
     render = command("render", cmd_render, "a PNG of the floor plan", json_flag=False)
     render.add_argument("--out", required=True, metavar="FILE.png")

@@ -40,7 +40,7 @@ CONTROL = "LEARNT-FB"
 """A control beyond the study: the non-aware LEARNT learner given BA-LEARNT's schedule (its 20
 adaptation dialogues are false-belief ones). It separates what LEARNT's training data cause
 (the protocol shows LEARNT no false-belief task) from what a non-aware summary state allows."""
-METRICS = ("avg_reward", "length", "success_rate")
+METRICS = ("avg_reward", "length", "success_rate", "belief_repair")
 
 POLICY_NAMES: Mapping[str, str] = MappingProxyType({
     "HDC": "hdc", "BA-HDC": "ba-hdc", "LEARNT": "learnt", "BA-LEARNT": "ba-learnt",
@@ -99,6 +99,11 @@ class EvaluationConfig:
             (``policies/{learnt,ba-learnt,learnt-fb}-seed{S}.npz``).
         control: also train and test `CONTROL` (LEARNT with false-belief adaptation
             dialogues) for the protocol's length, on the main table's test dialogues.
+        repair_bonus: when not 0, the trained configurations are trained once more for the
+            protocol's length with this bonus in the reward for a repaired false belief
+            (`scenarios.simulation.metrics.RewardConfig.repair_bonus`) and tested greedily on
+            the main table's test dialogues (`EvaluationResult.bonus`); 0 (the default) runs
+            nothing more.
     """
 
     seeds: int = 5
@@ -120,6 +125,7 @@ class EvaluationConfig:
     workers: int = 2
     save_policies: bool = False
     control: bool = True
+    repair_bonus: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("seeds", "test_dialogues", "workers"):
@@ -142,6 +148,9 @@ class EvaluationConfig:
                 f"got {self.curve_dialogues!r}")
         if not all(isinstance(c, str) for c in self.asr_conditions):
             raise EvaluationError(f"asr conditions must be names, got {self.asr_conditions!r}")
+        if isinstance(self.repair_bonus, bool) or not isinstance(self.repair_bonus, (int, float)) \
+                or not math.isfinite(self.repair_bonus):
+            raise EvaluationError(f"repair-bonus must be a number, got {self.repair_bonus!r}")
         if not isinstance(self.control, bool):
             raise EvaluationError(f"control must be True or False, got {self.control!r}")
         points = self.points
@@ -204,6 +213,7 @@ class EvaluationConfig:
             "test_users": [p.name for p in TEST_PROFILES],
             "ktd": self.ktd.as_dict(), "test_seed_offset": self.test_seed_offset,
             "workers": self.workers, "control": self.control,
+            "repair_bonus": self.repair_bonus,
         }
 
 
@@ -226,6 +236,8 @@ class EvaluationResult:
             test dialogues.
         training: learnt configuration -> seed -> the training run (rewards, snapshots).
         elapsed_s: wall time.
+        bonus: trained configuration -> seed -> outcomes of the main table's test dialogues
+            of the policy trained with `EvaluationConfig.repair_bonus` (empty without).
     """
 
     scenario: str
@@ -236,6 +248,7 @@ class EvaluationResult:
     training: dict[str, dict[int, TrainingResult]]
     elapsed_s: float = 0.0
     asr: dict[str, dict[str, dict[int, list[Outcome]]]] = field(default_factory=dict)
+    bonus: dict[str, dict[int, list[Outcome]]] = field(default_factory=dict)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -252,6 +265,19 @@ class EvaluationResult:
         if error_rate is None or math.isclose(error_rate, self.config.error_rate):
             return self.main[config]
         return self.sweep[(config, error_rate)]
+
+    def bonus_metrics(self, config: str) -> dict[str, KindMetrics]:
+        """CLASSIC, FB and ALL metrics of a configuration trained with the repair bonus (its
+        Avg.R counted without the bonus: the greedy policy's behaviour does not depend on the
+        test reward, so the columns compare with the main table's)."""
+        runs = self.bonus[config]
+        return summarise([o for seed in sorted(runs) for o in runs[seed]])
+
+    def paired_bonus(self, config: str, kind: str = "fb",
+                     metric: str = "belief_repair") -> Estimate:
+        """The mean difference (trained with the repair bonus − without) over the same test
+        dialogues, with its 95% t interval."""
+        return _paired(self.bonus[config], self.main[config], kind, metric)
 
     def metrics(self, config: str, error_rate: float | None = None) -> dict[str, KindMetrics]:
         """CLASSIC, FB and ALL metrics pooled over seeds and test dialogues."""
@@ -273,15 +299,7 @@ class EvaluationResult:
                error_rate: float | None = None) -> Estimate:
         """The mean difference a − b over the same test dialogues (same seed and index: the
         same task and user), with its 95% t interval."""
-        runs_a, runs_b = self._runs(a, error_rate), self._runs(b, error_rate)
-        diffs: list[float] = []
-        for seed in sorted(runs_a):
-            by_index = {o.index: o for o in runs_b.get(seed, [])}
-            for o in runs_a[seed]:
-                other = by_index.get(o.index)
-                if other is not None and (kind == "all" or o.kind == kind):
-                    diffs.append(_value(o, metric) - _value(other, metric))
-        return confidence_interval(diffs)
+        return _paired(self._runs(a, error_rate), self._runs(b, error_rate), kind, metric)
 
     def curve(self, config: str) -> dict[int, list[float]]:
         """Learning curve: training dialogues -> each seed's Avg.R on the curve's test set."""
@@ -308,7 +326,21 @@ class EvaluationResult:
                 for s in sorted(self.main[config])]
 
 
+def _paired(runs_a: Mapping[int, list[Outcome]], runs_b: Mapping[int, list[Outcome]],
+            kind: str, metric: str) -> Estimate:
+    diffs: list[float] = []
+    for seed in sorted(runs_a):
+        by_index = {o.index: o for o in runs_b.get(seed, [])}
+        for o in runs_a[seed]:
+            other = by_index.get(o.index)
+            if other is not None and (kind == "all" or o.kind == kind):
+                diffs.append(_value(o, metric) - _value(other, metric))
+    return confidence_interval([d for d in diffs if math.isfinite(d)])
+
+
 def _value(outcome: Outcome, metric: str) -> float:
+    if metric == "belief_repair":
+        return float("nan") if outcome.repaired is None else float(outcome.repaired)
     if metric == "avg_reward":
         return float(outcome.reward)
     if metric == "length":

@@ -401,14 +401,67 @@ def asr_data(result: EvaluationResult) -> dict[str, object]:
                            for c in result.asr}}
 
 
+REPAIR_PAIRS = (("BA-HDC", "HDC"), ("BA-LEARNT", "LEARNT"))
+"""The belief-aware configurations' repair rates beside the non-aware ones'."""
+
+
+def repair_lines(result: EvaluationResult) -> list[str]:
+    """What the belief repair rate shows, one line each: BA-HDC's repair rate on FB tasks
+    beside HDC's (and BA-LEARNT's beside LEARNT's), paired; and with
+    `EvaluationConfig.repair_bonus`, what the learners trained with the bonus do."""
+    lines = []
+    for a, b in REPAIR_PAIRS:
+        if a in result.main and b in result.main:
+            ra, rb = (result.metrics(n)["fb"].belief_repair for n in (a, b))
+            lines.append(f"FB repair rate {a} {ra.mean:.2f} [{ra.lo:.2f}, {ra.hi:.2f}] vs {b} "
+                         f"{rb.mean:.2f} [{rb.lo:.2f}, {rb.hi:.2f}]: paired difference "
+                         f"{_fmt(result.paired(a, b, 'fb', 'belief_repair'))}")
+    bonus = result.config.repair_bonus
+    for name in result.bonus:
+        m, base = result.bonus_metrics(name)["fb"], result.metrics(name)["fb"]
+        d = {metric: result.paired_bonus(name, "fb", metric)
+             for metric in ("belief_repair", "success_rate", "length", "avg_reward")}
+        lines.append(
+            f"{name} trained with repair bonus {bonus:g}: FB repair {m.belief_repair.mean:.2f} "
+            f"vs {base.belief_repair.mean:.2f} without ({_fmt(d['belief_repair'])}), FB SuccR "
+            f"{m.success_rate.mean:.2f} vs {base.success_rate.mean:.2f} "
+            f"({_fmt(d['success_rate'])}), FB Length {m.length.mean:.2f} vs "
+            f"{base.length.mean:.2f} ({_fmt(d['length'])}), FB Avg.R without the bonus "
+            f"{_fmt(d['avg_reward'])} (paired, 95% CI)")
+    return lines
+
+
+def repair_data(result: EvaluationResult) -> dict[str, object]:
+    """The belief repair rates for the JSON: ``{"fb": {config: [mean, lo, hi]}, "paired":
+    {"BA-HDC - HDC": [mean, lo, hi], ...}, "bonus": None or {"repair_bonus", "configs":
+    {config: table}, "paired_fb": {config: {metric: [mean, lo, hi]}}}, "lines": [...]}``."""
+    bonus = None
+    if result.bonus:
+        bonus = {
+            "repair_bonus": result.config.repair_bonus,
+            "configs": {n: _table(result.bonus_metrics(n)) for n in result.bonus},
+            "paired_fb": {n: {m: result.paired_bonus(n, "fb", m).as_list()
+                              for m in ("belief_repair", "success_rate", "length",
+                                        "avg_reward")} for n in result.bonus},
+        }
+    return {
+        "fb": {n: result.metrics(n)["fb"].belief_repair.as_list() for n in result.names},
+        "paired": {f"{a} - {b}": result.paired(a, b, "fb", "belief_repair").as_list()
+                   for a, b in REPAIR_PAIRS if a in result.main and b in result.main},
+        "bonus": bonus,
+        "lines": repair_lines(result),
+    }
+
+
 def document(result: EvaluationResult) -> dict[str, object]:
     """The ``evaluate --json`` document: ``{"configs": {"HDC": {"classic": {"avg_reward":
     [mean, lo, hi], "length": [...], "success_rate": [...]}, "fb": ..., "all": ...}, ...},
     "bounds": {"ORACLE": ..., "RANDOM": ...}, "study": ..., "seed_means": ...,
     "error_rates": ..., "learning_curves": ..., "findings": [...], "acceptance": [...],
     "control": {"config": "LEARNT-FB", "table": ..., "paired_avg_reward": ...} or None,
-    "protocol": ..., "elapsed_s": ...}``, and ``"asr_channel"`` (`asr_data`) when the
-    measured speech channel was tested."""
+    "protocol": ..., "belief_repair": ... (`repair_data`), "elapsed_s": ...}``, and
+    ``"asr_channel"`` (`asr_data`) when the measured speech channel was tested. Each table's
+    cells also have ``"belief_repair"`` (the RepR rate, [mean, lo, hi])."""
     configs = {n: _table(result.metrics(n)) for n in CONFIGS if n in result.main}
     bounds = {n: _table(result.metrics(n)) for n in BOUNDS if n in result.main}
     study_count = {name: {kind: round(study_count_reward(result, name, kind), 4)
@@ -457,6 +510,7 @@ def document(result: EvaluationResult) -> dict[str, object]:
         "reward": "Avg.R = 20·SuccR − Length: every system turn charged (greeting and final "
                   "execute included); avg_reward_study_count leaves two turns uncharged as "
                   "the study did",
+        "belief_repair": repair_data(result),
         "elapsed_s": round(result.elapsed_s, 2),
         **extra,
     }
@@ -477,5 +531,7 @@ __all__ = [
     "document",
     "end_shares",
     "findings",
+    "repair_data",
+    "repair_lines",
     "study_count_reward",
 ]

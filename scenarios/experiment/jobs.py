@@ -45,7 +45,7 @@ from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
 from scenarios.simulation.bounds import bound_policy
 from scenarios.simulation.channel import ChannelConfig
-from scenarios.simulation.metrics import Outcome
+from scenarios.simulation.metrics import Outcome, RewardConfig
 from scenarios.simulation.profiles import TEST_PROFILES
 from scenarios.simulation.runner import SimulationConfig, long_lived_heap
 
@@ -54,15 +54,16 @@ from scenarios.simulation.runner import SimulationConfig, long_lived_heap
 class _TrainJob:
     config: str
     seed: int
+    repair_bonus: float = 0.0  # the reward's repair bonus (`EvaluationConfig.repair_bonus`)
 
     @property
     def key(self) -> tuple[object, ...]:
-        return ("train", self.config, self.seed)
+        return ("train-bonus" if self.repair_bonus else "train", self.config, self.seed)
 
 
 @dataclass(frozen=True)
 class _TestJob:
-    purpose: str  # "main", "sweep", "asr" or "curve"
+    purpose: str  # "main", "sweep", "asr", "curve" or "bonus"
     config: str
     seed: int
     error_rate: float
@@ -136,13 +137,16 @@ class Bench:
                 if done == config.protocol_length:
                     policy.save(path)
 
-        control = job.config == CONTROL
+        short = job.config == CONTROL or bool(job.repair_bonus)  # the protocol's length only
+        simulation = SimulationConfig(reward=RewardConfig(repair_bonus=job.repair_bonus)) \
+            if job.repair_bonus else None
         result = train(self.scenario, POLICY_NAMES[job.config],
-                       config.protocol_length if control else config.curve_dialogues,
+                       config.protocol_length if short else config.curve_dialogues,
                        job.seed, fb_schedule=config.schedule(job.config), config=config.ktd,
                        progress=False,
-                       checkpoints=(config.protocol_length,) if control else config.points,
-                       world=self.world, on_dialogue=save)
+                       checkpoints=(config.protocol_length,) if short else config.points,
+                       world=self.world, on_dialogue=None if job.repair_bonus else save,
+                       simulation=simulation)
         return replace(result, policy=None)
 
     def test(self, job: _TestJob) -> list[Outcome]:
@@ -180,6 +184,9 @@ def _run_job(job: _TrainJob | _TestJob) -> tuple[tuple[object, ...], object]:
 def _jobs_before_training(config: EvaluationConfig) -> list[_TrainJob | _TestJob]:
     jobs: list[_TrainJob | _TestJob] = [_TrainJob(c, s) for s in config.seed_list
                                         for c in config.trained]
+    if config.repair_bonus:
+        jobs += [_TrainJob(c, s, config.repair_bonus) for s in config.seed_list
+                 for c in config.trained]
     for name in (*CONFIGS, *BOUNDS):
         if name in LEARNT_CONFIGS:
             continue
@@ -224,9 +231,17 @@ def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
     return jobs
 
 
+def _bonus_jobs(config: EvaluationConfig, name: str, seed: int,
+                result: TrainingResult) -> list[_TestJob]:
+    protocol = config.protocol_length
+    return [_TestJob("bonus", name, seed, config.error_rate, config.per_seed, protocol,
+                     result.snapshots[protocol])]
+
+
 def _cost(job: _TrainJob | _TestJob, config: EvaluationConfig) -> int:
     if isinstance(job, _TrainJob):
-        return config.protocol_length if job.config == CONTROL else config.curve_dialogues
+        short = job.config == CONTROL or job.repair_bonus
+        return config.protocol_length if short else config.curve_dialogues
     return job.dialogues
 
 
@@ -237,7 +252,9 @@ def total_cost(config: EvaluationConfig) -> int:
     curve = min(config.curve_test_dialogues, config.per_seed) * (len(config.points) - 1)
     learnt = config.curve_dialogues + per_config + curve
     control = config.protocol_length + config.per_seed if config.control else 0
-    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control)
+    bonus = len(config.trained) * (config.protocol_length + config.per_seed) \
+        if config.repair_bonus else 0
+    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control + bonus)
 
 
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
@@ -251,6 +268,9 @@ def run_jobs(scenario: str | Path | Scenario, reference: str, config: Evaluation
         if key[0] == "train":
             assert isinstance(value, TrainingResult)  # a training job's result
             return _jobs_after_training(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
+        if key[0] == "train-bonus":
+            assert isinstance(value, TrainingResult)  # a training job's result
+            return _bonus_jobs(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
         return []
 
     pending = _jobs_before_training(config)
@@ -288,11 +308,16 @@ def assemble(reference: str, config: EvaluationConfig,
     asr: dict[str, dict[str, dict[int, list[Outcome]]]] = {}
     curves: dict[str, dict[int, dict[int, list[Outcome]]]] = {}
     training: dict[str, dict[int, TrainingResult]] = {}
+    bonus: dict[str, dict[int, list[Outcome]]] = {}
     for key in sorted(results, key=repr):
         value = results[key]
         purpose, name, seed = str(key[0]), str(key[1]), int(key[2])  # type: ignore[call-overload]
+        if purpose == "train-bonus":
+            continue
         if purpose == "train":
             training.setdefault(name, {})[seed] = value  # type: ignore[assignment]
+        elif purpose == "bonus":
+            bonus.setdefault(name, {})[seed] = value  # type: ignore[assignment]
         elif purpose == "main":
             main.setdefault(name, {})[seed] = value  # type: ignore[assignment]
         elif purpose == "sweep":
@@ -310,8 +335,9 @@ def assemble(reference: str, config: EvaluationConfig,
                if n in main}
     ordered_asr = {c: {n: dict(sorted(asr[c][n].items())) for n in (*CONFIGS, *BOUNDS)
                        if n in asr[c]} for c in config.asr_conditions if c in asr}
+    ordered_bonus = {n: dict(sorted(bonus[n].items())) for n in config.trained if n in bonus}
     return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed,
-                            ordered_asr)
+                            ordered_asr, ordered_bonus)
 
 
 __all__ = ["Bench", "assemble", "run_jobs", "total_cost"]

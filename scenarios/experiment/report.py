@@ -28,6 +28,7 @@ from scenarios.experiment.findings import (
     document,
     end_shares,
     findings,
+    repair_lines,
     study_count_reward,
 )
 from scenarios.experiment.jobs import Bench
@@ -118,6 +119,9 @@ def text_summary(result: EvaluationResult) -> str:
         out += [f"      {line}" for line in f.evidence]
         if f.reason:
             out.append(f"      reason: {f.reason}")
+    out.append("Belief repair (RepR: her belief about the task object agrees with the robot's "
+               "when the dialogue ends):")
+    out += [f"  {line}" for line in repair_lines(result)]
     checks = acceptance(result)
     if checks:
         out.append("Learning and acceptance checks:")
@@ -140,7 +144,9 @@ def _metric_tables(result: EvaluationResult) -> list[str]:
     parts = []
     metrics = {n: result.metrics(n) for n in result.names}
     for title, attr in (("Avg.R", "avg_reward"), ("Length (system turns)", "length"),
-                        ("SuccR", "success_rate")):
+                        ("SuccR", "success_rate"),
+                        ("RepR (belief repair: her belief about the task object agrees with "
+                         "the robot's at the end)", "belief_repair")):
         rows = [[_LABEL[k], *(_ci(getattr(metrics[n][k], attr)) for n in result.names)]
                 for k in KINDS]
         parts.append(f"**{title}** (mean [95% CI])\n\n" + _md_table(["task", *result.names],
@@ -160,10 +166,10 @@ def _comparison(result: EvaluationResult) -> str:
             s = STUDY[name][kind]
             rows.append([name, _LABEL[kind], _num(m.avg_reward.mean), _num(study_count),
                          _num(s[0]), _num(m.length.mean), _num(s[1]),
-                         _num(m.success_rate.mean), _num(s[2])])
+                         _num(m.success_rate.mean), _num(s[2]), _num(m.belief_repair.mean)])
     return _md_table(["config", "task", "Avg.R ours", "Avg.R ours, study's count",
                       "Avg.R study", "Length ours", "Length study", "SuccR ours",
-                      "SuccR study"], rows)
+                      "SuccR study", "RepR ours"], rows)
 
 
 def _seed_table(result: EvaluationResult) -> str:
@@ -268,6 +274,40 @@ def _control_section(result: EvaluationResult) -> str:
         "", "Paired differences of Avg.R (95% CI):", "", *paired])
 
 
+def _repair_section(result: EvaluationResult) -> str:
+    """The belief repair rates, and the run with the repair bonus when there is one."""
+    c = result.config
+    parts = [
+        "Not in the study, whose reward never asks whether the person still believes something "
+        "false after the dialogue. RepR is the share of test dialogues that end (before the "
+        "robot carries the command out) with the user's belief about the task object's "
+        "location agreeing with the robot's; on FB tasks, the share of false beliefs the "
+        "dialogue repaired (Wilson 95% CIs).", "",
+        _md_table(["task", *result.names],
+                  [[_LABEL[k], *(_ci(result.metrics(n)[k].belief_repair) for n in result.names)]
+                   for k in KINDS]), ""]
+    if result.bonus:
+        names = list(result.bonus)
+        rows = []
+        for name in names:
+            for label, metrics in ((name, result.metrics(name)),
+                                   (f"{name} + repair bonus", result.bonus_metrics(name))):
+                rows.append([label, *(f"{_ci(metrics[k].avg_reward)} / {metrics[k].length.mean:.2f}"
+                                      f" / {metrics[k].success_rate.mean:.2f} / "
+                                      f"{metrics[k].belief_repair.mean:.2f}" for k in KINDS)])
+        parts += [
+            f"### Rewarding repair: a bonus of {c.repair_bonus:g}", "",
+            f"The trained configurations trained again for the protocol's {c.protocol_length} "
+            f"dialogues (same seeds, schedules and users) with a bonus of {c.repair_bonus:g} "
+            "at the end of every false-belief dialogue that leaves her belief repaired "
+            "(`RewardConfig(repair_bonus=...)`), then tested greedily on the main table's "
+            "dialogues. Avg.R is counted without the bonus, as in the main table.", "",
+            _md_table(["config", *(f"{_LABEL[k]} Avg.R [CI] / Length / SuccR / RepR"
+                                   for k in KINDS)], rows), ""]
+    parts += ["What it shows:", "", *(f"- {line}" for line in repair_lines(result))]
+    return "\n".join(parts)
+
+
 def markdown(result: EvaluationResult, plot: str | None = PLOT,
              examples: dict[str, str] | None = None) -> str:
     """The whole report (``examples``: `failure_examples`)."""
@@ -324,6 +364,7 @@ def markdown(result: EvaluationResult, plot: str | None = PLOT,
     if CONTROL in result.main:
         parts += [f"## A control: LEARNT with false-belief adaptation ({CONTROL})", "",
                   _control_section(result), ""]
+    parts += ["## Belief repair", "", _repair_section(result), ""]
     if c.error_rates:
         parts += ["## Across semantic error rates", "",
                   f"The same policies tested at each rate ({c.sweep_per_seed * c.seeds} test "
