@@ -11,7 +11,8 @@ do not depend on how many workers there are nor on the order in which jobs finis
 jobs are queued first; when one finishes, the test jobs of its policy are queued.
 
 Each worker process holds one `Bench` (the played scenario and its environments), built once
-by the pool's initializer.
+by the pool's initializer; the workers are local processes or Ray tasks (`scenarios.backends`),
+the same jobs either way.
 """
 
 from __future__ import annotations
@@ -19,15 +20,15 @@ from __future__ import annotations
 import gc
 import math
 from collections.abc import Callable, Mapping
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field, replace
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 from his.learnt import LearntPolicy
 from his.policy import Policy, make_policy
+from scenarios.backends import LOCAL, Backend, executor
 from scenarios.experiment.evaluation import (
     BELIEF_AWARE,
     BOUNDS,
@@ -258,8 +259,8 @@ def total_cost(config: EvaluationConfig) -> int:
 
 
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
-              policy_dir: Path | None, progress: bool, mp_context: str
-              ) -> dict[tuple[object, ...], object]:
+              policy_dir: Path | None, progress: bool, mp_context: str,
+              backend: Backend = LOCAL) -> dict[tuple[object, ...], object]:
     bar = progress_bar(total_cost(config), "evaluate", progress, delay=0.5)
     results: dict[tuple[object, ...], object] = {}
 
@@ -275,7 +276,7 @@ def run_jobs(scenario: str | Path | Scenario, reference: str, config: Evaluation
 
     pending = _jobs_before_training(config)
     try:
-        if config.workers == 1:
+        if config.workers == 1 and backend.local:
             bench = Bench(scenario, config, policy_dir)
             with long_lived_heap():
                 while pending:
@@ -283,10 +284,8 @@ def run_jobs(scenario: str | Path | Scenario, reference: str, config: Evaluation
                     pending += follow_up(*bench.run(job))
                     bar.update(_cost(job, config))
         else:
-            context = get_context(mp_context)
-            with ProcessPoolExecutor(max_workers=config.workers, mp_context=context,
-                                     initializer=_init_worker,
-                                     initargs=(reference, config, policy_dir)) as pool:
+            with executor(backend, config.workers, _init_worker,
+                          (reference, config, policy_dir), mp_context) as pool:
                 running: dict[Future, _TrainJob | _TestJob] = {
                     pool.submit(_run_job, job): job for job in pending}
                 while running:

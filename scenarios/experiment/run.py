@@ -53,6 +53,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from scenarios.backends import LOCAL, Backend
 from scenarios.experiment.evaluation import EvaluationConfig, EvaluationError, EvaluationResult
 from scenarios.experiment.jobs import assemble, run_jobs
 from scenarios.experiment.report import write_outputs
@@ -70,6 +71,7 @@ def evaluate(
     config: EvaluationConfig | None = None,
     progress: bool = True,
     mp_context: str = "spawn",
+    backend: Backend = LOCAL,
 ) -> EvaluationResult:
     """Run the experiment of spec/experiment.md.
 
@@ -80,6 +82,8 @@ def evaluate(
         config: every other parameter (`EvaluationConfig` defaults when None).
         progress: a tqdm progress bar on stderr (in test dialogues and training dialogues).
         mp_context: ``"spawn"`` (default) or ``"fork"`` for the worker processes.
+        backend: local worker processes (the default) or a Ray cluster
+            (`scenarios.backends.Backend`): the same jobs, the same numbers.
 
     Raises:
         EvaluationError: bad parameters.
@@ -110,7 +114,7 @@ def evaluate(
             policy_dir.mkdir(exist_ok=True)
     reference = str(scenario.path) if isinstance(scenario, Scenario) else str(scenario)
     start = time.perf_counter()
-    results = run_jobs(scenario, reference, config, policy_dir, progress, mp_context)
+    results = run_jobs(scenario, reference, config, policy_dir, progress, mp_context, backend)
     result = assemble(reference, config, results, time.perf_counter() - start)
     if out is not None:
         write_outputs(result, out)

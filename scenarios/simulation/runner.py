@@ -14,8 +14,9 @@ not on the number of workers or on which worker ran which dialogue; two policies
 same seed see the same tasks and users (paired comparison).
 
 Parallelism: dialogues are split into chunks run by worker processes
-(`concurrent.futures.ProcessPoolExecutor`, ``spawn`` by default, ``fork`` optional); each worker
-loads the scenario, plays its event script and builds its managers once, then only resets.
+(`concurrent.futures.ProcessPoolExecutor`, ``spawn`` by default, ``fork`` optional; or Ray tasks,
+`scenarios.backends`); each worker loads the scenario, plays its event script and builds its
+managers once, then only resets.
 
 Logs: with ``log_path`` one JSON line per dialogue, in index order: the task, the profile, and
 every turn's system act, text, summary action and summary state, the user's meant act, words,
@@ -30,11 +31,9 @@ import json
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from multiprocessing import get_context
-from multiprocessing.context import BaseContext
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +48,7 @@ from his.parser import Parser
 from his.policy import Policy, make_policy
 from his.taskmodel import TaskModel
 from ontology.errors import BahisError
+from scenarios.backends import LOCAL, Backend, executor
 from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
 from scenarios.simulation.asr_model import load_asr_model
@@ -435,8 +435,9 @@ class SimulationResult:
 
         each ``by_task`` entry with the same four figures, its ``dialogues`` and ``ci`` (the
         95% intervals); ``belief_repair`` is the share of dialogues that end with the user's
-        belief about the task object agreeing with the robot's (on FB tasks: repaired). ``extended`` adds the ALL intervals, the run's parameters, how the
-        dialogues ended and the throughput.
+        belief about the task object agreeing with the robot's (on FB tasks: repaired).
+        ``extended`` adds the ALL intervals, the run's parameters, how the dialogues ended and
+        the throughput.
         """
         overall = self.metrics["all"]
         document: dict[str, object] = {
@@ -481,6 +482,7 @@ def run_simulation(
     progress: bool = True,
     config: SimulationConfig | None = None,
     mp_context: str = "spawn",
+    backend: Backend = LOCAL,
 ) -> SimulationResult:
     """Run simulated dialogues and measure them.
 
@@ -499,6 +501,8 @@ def run_simulation(
         config: the rest of the configuration (its fb_ratio/error_rate are replaced by the
             arguments).
         mp_context: ``"spawn"`` (default, safe everywhere) or ``"fork"``.
+        backend: where the chunks of dialogues run: local worker processes (the default) or
+            a Ray cluster (`scenarios.backends.Backend`); the same numbers either way.
 
     Raises:
         SimulationError: bad numbers of dialogues or workers, or a bad ratio.
@@ -510,15 +514,16 @@ def run_simulation(
     config = replace(config or SimulationConfig(), fb_ratio=fb_ratio, error_rate=error_rate)
     if config.channel.error_model == "asr":  # a bad file is one line here, not in a worker
         load_asr_model(config.channel.error_model_file).condition(config.channel.asr_condition)
-    spec = RunnerSpec(_scenario_ref(scenario) if workers > 1 else scenario, policy_name,
+    here = workers == 1 and backend.local
+    spec = RunnerSpec(scenario if here else _scenario_ref(scenario), policy_name,
                       config, seed, policy_factory, log=log_path is not None)
     start = time.perf_counter()
     bar = progress_bar(dialogues, f"simulate {policy_name}", progress, delay=1.0)
     try:
-        if workers == 1:
+        if here:
             results = _run_here(spec, dialogues, bar.update)
         else:
-            results = _run_in_pool(spec, dialogues, workers, get_context(mp_context), bar.update)
+            results = _run_in_pool(spec, dialogues, workers, mp_context, bar.update, backend)
     finally:
         bar.close()
     elapsed = time.perf_counter() - start
@@ -545,11 +550,10 @@ def _run_here(spec: RunnerSpec, dialogues: int, done: Callable[[int], object]) -
     return results
 
 
-def _run_in_pool(spec: RunnerSpec, dialogues: int, workers: int, context: BaseContext,
-                 done: Callable[[int], object]) -> Results:
+def _run_in_pool(spec: RunnerSpec, dialogues: int, workers: int, mp_context: str,
+                 done: Callable[[int], object], backend: Backend = LOCAL) -> Results:
     results: Results = []
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                             initializer=_init_worker, initargs=(spec,)) as pool:
+    with executor(backend, workers, _init_worker, (spec,), mp_context) as pool:
         futures = [pool.submit(_run_chunk, chunk) for chunk in _chunks(dialogues, workers)]
         for future in as_completed(futures):
             chunk = future.result()
