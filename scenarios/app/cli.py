@@ -151,7 +151,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     result = run_simulation(args.scenario, args.policy, args.dialogues, fb_ratio=args.fb_ratio,
                             error_rate=args.error_rate, seed=args.seed, workers=args.workers,
                             policy_factory=factory, log_path=args.log, progress=not args.json,
-                            config=config)
+                            config=config, backend=_backend(args))
     if args.json:
         _print_json(result.as_json())
     else:
@@ -163,6 +163,43 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"{result.dialogues} dialogues in {result.elapsed_s:.1f} s "
               f"({result.dialogues_per_s:.0f}/s)")
     return 0
+
+
+def _backend(args: argparse.Namespace):
+    from scenarios.backends import Backend
+
+    return Backend(args.backend, args.address)
+
+
+def _backend_flags(sub: argparse.ArgumentParser) -> None:
+    sub.add_argument("--backend", choices=["local", "ray"], default="local",
+                     help="where the jobs run: local worker processes (default) or a Ray "
+                     "cluster (pip install \"bahis[cluster]\"); the same numbers either way")
+    sub.add_argument("--address", metavar="ADDR",
+                     help="with --backend ray: the cluster (auto, HOST:6379, ray://HOST:10001; "
+                     "default: RAY_ADDRESS, else a Ray started on this machine)")
+
+
+def _list(kind: Callable[[str], Any], name: str) -> Callable[[str], tuple[Any, ...]]:
+    def parse(text: str) -> tuple[Any, ...]:
+        values = []
+        for part in text.split(","):
+            try:
+                values.append(kind(part.strip()))
+            except (ValueError, argparse.ArgumentTypeError):
+                raise argparse.ArgumentTypeError(
+                    f"{name}: expected a comma-separated list, got {part.strip()!r} in "
+                    f"{text!r}") from None
+        return tuple(values)
+
+    return parse
+
+
+def _seed(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise ValueError(text)
+    return value
 
 
 def _fraction(text: str) -> float:
@@ -207,11 +244,29 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                       workers=args.workers, out_dir=args.out,
                       config=EvaluationConfig(curve_dialogues=args.curve_dialogues,
                                               repair_bonus=args.repair_bonus),
-                      progress=not args.json)
+                      progress=not args.json, backend=_backend(args))
     if args.json:
         _print_json(evaluation_json(result))
     else:
         print(text_summary(result))
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from scenarios.experiment.sweep import SweepConfig, run_sweep, write_sweep
+
+    config = SweepConfig(seeds=args.seeds, error_rates=args.error_rates, profiles=args.profiles,
+                         configs=tuple(c.upper() for c in args.configs),
+                         dialogues=args.dialogues, fb_ratio=args.fb_ratio, workers=args.workers)
+    result = run_sweep(args.scenario, config, progress=not args.json, backend=_backend(args))
+    paths = write_sweep(result, Path(args.out))
+    if args.json:
+        _print_json(result.as_json())
+    else:
+        print(f"{len(config.cells)} cells in {result.elapsed_s:.0f} s: "
+              + ", ".join(str(p) for p in paths.values()))
     return 0
 
 
@@ -300,6 +355,7 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--asr-condition", default="all",
                           help="the asr model's noise condition: clean, snr20, snr10 or all "
                           "(pooled, the default)")
+    _backend_flags(simulate)
 
     train = command("train", cmd_train, "learn a policy online from scratch (KTD-SARSA)")
     train.add_argument("--policy", required=True, choices=["learnt", "ba-learnt"])
@@ -321,6 +377,30 @@ def _parser() -> argparse.ArgumentParser:
                           help="also train the learnt configurations with this reward bonus "
                           "for a repaired false belief and report them beside the others "
                           "(default 0: not run)")
+    _backend_flags(evaluate)
+
+    sweep = command("sweep", cmd_sweep, "the configurations over seeds x error rates x user "
+                    "profiles: one table and plots over all cells")
+    sweep.add_argument("--seeds", type=_list(_seed, "--seeds"), default=(0, 1, 2),
+                       help="comma-separated seeds (default 0,1,2)")
+    sweep.add_argument("--error-rates", type=_list(_fraction, "--error-rates"),
+                       default=(0.0, 0.15, 0.3, 0.45),
+                       help="comma-separated semantic error rates (default 0,0.15,0.3,0.45)")
+    sweep.add_argument("--profiles", type=_list(str, "--profiles"),
+                       default=("terse", "verbose", "pointer", "impatient", "patient", "mixed"),
+                       help="comma-separated user profiles (default: the six test users)")
+    sweep.add_argument("--configs", type=_list(str, "--configs"),
+                       default=("HDC", "BA-HDC", "LEARNT", "BA-LEARNT"),
+                       help="comma-separated configurations: HDC, BA-HDC, LEARNT, BA-LEARNT, "
+                       "ORACLE, RANDOM (default: the four of the study)")
+    sweep.add_argument("--dialogues", type=_positive, default=60,
+                       help="test dialogues per cell (default 60)")
+    sweep.add_argument("--fb-ratio", type=_fraction, default=0.3,
+                       help="share of false-belief tasks (default 0.3)")
+    sweep.add_argument("--workers", type=_positive, default=min(2, os.cpu_count() or 1))
+    sweep.add_argument("--out", required=True, metavar="DIR",
+                       help="write sweep.md, sweep.json and sweep.png there")
+    _backend_flags(sweep)
 
     render = command("render", cmd_render, "a PNG of the floor plan", json_flag=False)
     render.add_argument("--out", required=True, metavar="FILE.png")

@@ -48,6 +48,7 @@ from scenarios.simulation.bounds import bound_policy
 from scenarios.simulation.channel import ChannelConfig
 from scenarios.simulation.metrics import Outcome, RewardConfig
 from scenarios.simulation.profiles import TEST_PROFILES
+from scenarios.simulation.profiles import profile as user_profile
 from scenarios.simulation.runner import SimulationConfig, long_lived_heap
 
 
@@ -72,10 +73,13 @@ class _TestJob:
     point: int | None = None  # training dialogues behind the weights (learnt configs)
     weights: np.ndarray | None = field(default=None, compare=False, repr=False)
     condition: str | None = None  # the asr channel's noise condition ("asr" jobs)
+    profile: str | None = None  # one test user instead of the six in turn (sweep cells)
 
     @property
     def key(self) -> tuple[object, ...]:
         key = (self.purpose, self.config, self.seed, self.error_rate, self.point)
+        if self.profile is not None:
+            return (*key, self.profile)
         return key if self.condition is None else (*key, self.condition)
 
 
@@ -94,19 +98,21 @@ class Bench:
         self.config = config
         self.policy_dir = policy_dir
         self.world = SimulatedWorld(scenario)
-        self._envs: dict[tuple[bool, float, bool, str | None], DialogueEnv] = {}
+        self._envs: dict[tuple[bool, float, bool, str | None, str | None], DialogueEnv] = {}
 
     def env(self, aware: bool, error_rate: float, render: bool = False,
-            condition: str | None = None) -> DialogueEnv:
+            condition: str | None = None, profile: str | None = None) -> DialogueEnv:
         """The test environment of a manager kind at an error rate, or through the asr
-        channel of a noise condition (cached)."""
-        key = (aware, error_rate, render, condition)
+        channel of a noise condition, with the six test users in turn or one profile
+        (cached)."""
+        key = (aware, error_rate, render, condition, profile)
         if key not in self._envs:
             channel = ChannelConfig() if condition is None else ChannelConfig(
                 error_model="asr", asr_condition=condition,
                 error_model_file=self.config.error_model_file)
+            users = TEST_PROFILES if profile is None else (user_profile(profile),)
             simulation = SimulationConfig(fb_ratio=self.config.fb_ratio, error_rate=error_rate,
-                                          profiles=TEST_PROFILES, channel=channel)
+                                          profiles=users, channel=channel)
             self._envs[key] = DialogueEnv(self.scenario, DialogueEnvConfig(aware, simulation),
                                           render_mode="ansi" if render else None,
                                           world=self.world)
@@ -153,7 +159,8 @@ class Bench:
     def test(self, job: _TestJob) -> list[Outcome]:
         """Test one configuration on the first ``dialogues`` test dialogues of a seed."""
         policy = self.policy(job.config, job.weights)
-        env = self.env(BELIEF_AWARE[job.config], job.error_rate, condition=job.condition)
+        env = self.env(BELIEF_AWARE[job.config], job.error_rate, condition=job.condition,
+                       profile=job.profile)
         seed = self.config.test_seed(job.seed)
         return [play(env, policy, seed=seed, index=i) for i in range(job.dialogues)]
 
@@ -258,14 +265,14 @@ def total_cost(config: EvaluationConfig) -> int:
     return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control + bonus)
 
 
+Job = _TrainJob | _TestJob
+Results = dict[tuple[object, ...], object]
+
+
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
               policy_dir: Path | None, progress: bool, mp_context: str,
-              backend: Backend = LOCAL) -> dict[tuple[object, ...], object]:
-    bar = progress_bar(total_cost(config), "evaluate", progress, delay=0.5)
-    results: dict[tuple[object, ...], object] = {}
-
+              backend: Backend = LOCAL) -> Results:
     def follow_up(key: tuple[object, ...], value: object) -> list[_TestJob]:
-        results[key] = value
         if key[0] == "train":
             assert isinstance(value, TrainingResult)  # a training job's result
             return _jobs_after_training(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
@@ -274,25 +281,43 @@ def run_jobs(scenario: str | Path | Scenario, reference: str, config: Evaluation
             return _bonus_jobs(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
         return []
 
-    pending = _jobs_before_training(config)
+    return dispatch(scenario, reference, config, policy_dir, _jobs_before_training(config),
+                    follow_up, total_cost(config), "evaluate", progress, mp_context, backend)
+
+
+def dispatch(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
+             policy_dir: Path | None, jobs: list[Job],
+             follow_up: Callable[[tuple[object, ...], object], list[_TestJob]],
+             total: int, label: str, progress: bool, mp_context: str,
+             backend: Backend = LOCAL) -> Results:
+    """Run ``jobs`` and the jobs ``follow_up(key, result)`` adds as results come in (a
+    training run's test blocks), in this process (one local worker) or on a backend's
+    workers: every result by its job's key."""
+    bar = progress_bar(total, label, progress, delay=0.5)
+    results: Results = {}
+    pending = list(jobs)
     try:
         if config.workers == 1 and backend.local:
             bench = Bench(scenario, config, policy_dir)
             with long_lived_heap():
                 while pending:
                     job = pending.pop(0)
-                    pending += follow_up(*bench.run(job))
+                    key, value = bench.run(job)
+                    results[key] = value
+                    pending += follow_up(key, value)
                     bar.update(_cost(job, config))
         else:
             with executor(backend, config.workers, _init_worker,
                           (reference, config, policy_dir), mp_context) as pool:
-                running: dict[Future, _TrainJob | _TestJob] = {
-                    pool.submit(_run_job, job): job for job in pending}
+                running: dict[Future, Job] = {pool.submit(_run_job, job): job
+                                              for job in pending}
                 while running:
                     done, _ = wait(running, return_when=FIRST_COMPLETED)
                     for future in done:
                         job = running.pop(future)
-                        for follow in follow_up(*future.result()):
+                        key, value = future.result()
+                        results[key] = value
+                        for follow in follow_up(key, value):
                             running[pool.submit(_run_job, follow)] = follow
                         bar.update(_cost(job, config))
     finally:
@@ -339,4 +364,4 @@ def assemble(reference: str, config: EvaluationConfig,
                             ordered_asr, ordered_bonus)
 
 
-__all__ = ["Bench", "assemble", "run_jobs", "total_cost"]
+__all__ = ["Bench", "assemble", "dispatch", "run_jobs", "total_cost"]
