@@ -24,6 +24,7 @@ nav:
       - Ontology conventions: ontology.md
       - How beliefs are computed: beliefs.md
       - The experiment and report.md: experiment.md
+      - Sweeps and clusters: cluster.md
       - Speech in and out: speech.md
   - Reference:
       - Command line: cli.md
