@@ -72,3 +72,32 @@ def test_a_classic_loss_of_a_learnt_policy_names_its_shorter_classic_training() 
     assert finding.reason == expected
     check = next(c for c in acceptance(result) if c.key == "ba-learnt-classic-no-loss")
     assert check.status == "not reproduced" and check.reason == expected
+
+
+def _repairs(fb_repaired: list[bool]) -> dict[int, list[Outcome]]:
+    """One seed: seven classic dialogues (belief never false), then FB ones repaired or not."""
+    kinds = ["classic"] * CLASSIC + ["fb"] * len(fb_repaired)
+    flags = [True] * CLASSIC + fb_repaired
+    return {0: [Outcome(i, k, True, 3, 17.0, "executed", repaired=r)
+                for i, (k, r) in enumerate(zip(kinds, flags, strict=True))]}
+
+
+def test_repair_rates_are_reported_per_configuration_and_with_the_bonus_run():
+    from scenarios.experiment.findings import repair_data
+    from scenarios.experiment.report import markdown
+
+    main = {"HDC": _repairs([False, False, True, False]),
+            "BA-HDC": _repairs([True, True, True, False]),
+            "LEARNT": _repairs([False] * 4), "BA-LEARNT": _repairs([False] * 4)}
+    result = EvaluationResult("flat", EvaluationConfig(seeds=1, repair_bonus=5.0), main, {}, {},
+                              {"LEARNT": {}, "BA-LEARNT": {}},
+                              bonus={"BA-LEARNT": _repairs([True, True, False, True])})
+    data = repair_data(result)
+    assert data["fb"]["HDC"][0] == 0.25 and data["fb"]["BA-HDC"][0] == 0.75
+    assert data["paired"]["BA-HDC - HDC"][0] == 0.5
+    assert data["bonus"]["paired_fb"]["BA-LEARNT"]["belief_repair"][0] == 0.75
+    assert data["bonus"]["configs"]["BA-LEARNT"]["classic"]["belief_repair"][0] == 1.0
+    report = markdown(result, plot=None)
+    assert "## Belief repair" in report and "### Rewarding repair: a bonus of 5" in report
+    assert "FB repair rate BA-HDC 0.75" in report and "vs HDC 0.25" in report
+    assert "| BA-LEARNT + repair bonus |" in report
