@@ -1,14 +1,16 @@
 """The experiment's work as independent jobs, run in worker processes.
 
 A job is one training run (a learnt configuration and a seed, trained to the learning curves'
-length, with weight snapshots at the curve points; the control only to the protocol's length)
-or one block of test dialogues (a configuration, a seed, an error rate, a number of dialogues,
-and for a learnt configuration the weights to act greedily on). Each job is a function of its
+length, with weight snapshots at the curve points; the control, and the runs with the reward's
+repair bonus (`EvaluationConfig.repair_bonus`), only to the protocol's length) or one block of
+test dialogues (a configuration, a seed, an error rate, a number of dialogues, optionally one
+user profile, and for a learnt configuration the weights to act greedily on). Each job is a function of its
 parameters only: test dialogue ``i`` of seed ``s`` draws from
 ``SeedSequence(s + test_seed_offset, spawn_key=(i,))``, learnt policies break ties with the
 dialogue's own stream, and every process resets the world before each dialogue; so the results
 do not depend on how many workers there are nor on the order in which jobs finish. Training
-jobs are queued first; when one finishes, the test jobs of its policy are queued.
+jobs are queued first; when one finishes, the test jobs of its policy are queued (`dispatch`,
+which `scenarios.experiment.sweep` shares).
 
 Each worker process holds one `Bench` (the played scenario and its environments), built once
 by the pool's initializer; the workers are local processes or Ray tasks (`scenarios.backends`),
