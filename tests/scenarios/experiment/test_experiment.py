@@ -39,7 +39,7 @@ def test_the_json_has_the_interface_shape(tiny) -> None:
     for table in (*document["configs"].values(), *document["bounds"].values()):
         assert list(table) == ["classic", "fb", "all"]
         for cell in table.values():
-            assert list(cell) == ["avg_reward", "length", "success_rate"]
+            assert list(cell) == ["avg_reward", "length", "success_rate", "belief_repair"]
             for mean, lo, hi in cell.values():
                 assert lo <= mean <= hi
     assert document["study"]["BA-LEARNT"]["fb"]["avg_reward"] == STUDY["BA-LEARNT"]["fb"][0]
