@@ -17,7 +17,8 @@ from scenarios.simulation.runner import run_simulation
 
 SMALL = EvaluationConfig(seeds=2, test_dialogues=12, error_rates=(0.0, 0.15),
                          sweep_dialogues=4, asr_conditions=(), curve_dialogues=60,
-                         curve_points=(0, 60), curve_test_dialogues=4, workers=2, control=False)
+                         curve_points=(0, 60), curve_test_dialogues=4, workers=2, control=False,
+                         repair_bonus=10.0)
 
 
 def _numbers(document: dict) -> dict:
@@ -39,6 +40,8 @@ def test_evaluate_on_ray_gives_the_local_pools_json(ray_head):
                                       backend=Backend("ray")))
     assert _numbers(on_ray) == _numbers(local)
     assert local["configs"]["BA-LEARNT"]["fb"]["belief_repair"]  # the learnt ones ran too
+    # and were trained again with the repair bonus, on both backends
+    assert set(local["belief_repair"]["bonus"]["configs"]) == {"LEARNT", "BA-LEARNT"}
 
 
 def test_simulate_on_ray_gives_the_local_pools_outcomes(ray_head):
