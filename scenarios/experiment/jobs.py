@@ -4,8 +4,8 @@ A job is one training run (a learnt configuration and a seed, trained to the lea
 length, with weight snapshots at the curve points; the control, and the runs with the reward's
 repair bonus (`EvaluationConfig.repair_bonus`), only to the protocol's length) or one block of
 test dialogues (a configuration, a seed, an error rate, a number of dialogues, optionally one
-user profile, and for a learnt configuration the weights to act greedily on). Each job is a function of its
-parameters only: test dialogue ``i`` of seed ``s`` draws from
+user profile, and for a learnt configuration the weights to act greedily on). Each job is a
+function of its parameters only: test dialogue ``i`` of seed ``s`` draws from
 ``SeedSequence(s + test_seed_offset, spawn_key=(i,))``, learnt policies break ties with the
 dialogue's own stream, and every process resets the world before each dialogue; so the results
 do not depend on how many workers there are nor on the order in which jobs finish. Training
