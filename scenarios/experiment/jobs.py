@@ -1,17 +1,20 @@
 """The experiment's work as independent jobs, run in worker processes.
 
 A job is one training run (a learnt configuration and a seed, trained to the learning curves'
-length, with weight snapshots at the curve points; the control only to the protocol's length)
-or one block of test dialogues (a configuration, a seed, an error rate, a number of dialogues,
-and for a learnt configuration the weights to act greedily on). Each job is a function of its
-parameters only: test dialogue ``i`` of seed ``s`` draws from
+length, with weight snapshots at the curve points; the control, and the runs with the reward's
+repair bonus (`EvaluationConfig.repair_bonus`), only to the protocol's length) or one block of
+test dialogues (a configuration, a seed, an error rate, a number of dialogues, optionally one
+user profile, and for a learnt configuration the weights to act greedily on). Each job is a
+function of its parameters only: test dialogue ``i`` of seed ``s`` draws from
 ``SeedSequence(s + test_seed_offset, spawn_key=(i,))``, learnt policies break ties with the
 dialogue's own stream, and every process resets the world before each dialogue; so the results
 do not depend on how many workers there are nor on the order in which jobs finish. Training
-jobs are queued first; when one finishes, the test jobs of its policy are queued.
+jobs are queued first; when one finishes, the test jobs of its policy are queued (`dispatch`,
+which `scenarios.experiment.sweep` shares).
 
 Each worker process holds one `Bench` (the played scenario and its environments), built once
-by the pool's initializer.
+by the pool's initializer; the workers are local processes or Ray tasks (`scenarios.backends`),
+the same jobs either way.
 """
 
 from __future__ import annotations
@@ -19,15 +22,15 @@ from __future__ import annotations
 import gc
 import math
 from collections.abc import Callable, Mapping
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field, replace
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 from his.learnt import LearntPolicy
 from his.policy import Policy, make_policy
+from scenarios.backends import LOCAL, Backend, executor
 from scenarios.experiment.evaluation import (
     BELIEF_AWARE,
     BOUNDS,
@@ -45,8 +48,9 @@ from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
 from scenarios.simulation.bounds import bound_policy
 from scenarios.simulation.channel import ChannelConfig
-from scenarios.simulation.metrics import Outcome
+from scenarios.simulation.metrics import Outcome, RewardConfig
 from scenarios.simulation.profiles import TEST_PROFILES
+from scenarios.simulation.profiles import profile as user_profile
 from scenarios.simulation.runner import SimulationConfig, long_lived_heap
 
 
@@ -54,15 +58,16 @@ from scenarios.simulation.runner import SimulationConfig, long_lived_heap
 class _TrainJob:
     config: str
     seed: int
+    repair_bonus: float = 0.0  # the reward's repair bonus (`EvaluationConfig.repair_bonus`)
 
     @property
     def key(self) -> tuple[object, ...]:
-        return ("train", self.config, self.seed)
+        return ("train-bonus" if self.repair_bonus else "train", self.config, self.seed)
 
 
 @dataclass(frozen=True)
 class _TestJob:
-    purpose: str  # "main", "sweep", "asr" or "curve"
+    purpose: str  # "main", "sweep", "asr", "curve" or "bonus"
     config: str
     seed: int
     error_rate: float
@@ -70,10 +75,13 @@ class _TestJob:
     point: int | None = None  # training dialogues behind the weights (learnt configs)
     weights: np.ndarray | None = field(default=None, compare=False, repr=False)
     condition: str | None = None  # the asr channel's noise condition ("asr" jobs)
+    profile: str | None = None  # one test user instead of the six in turn (sweep cells)
 
     @property
     def key(self) -> tuple[object, ...]:
         key = (self.purpose, self.config, self.seed, self.error_rate, self.point)
+        if self.profile is not None:
+            return (*key, self.profile)
         return key if self.condition is None else (*key, self.condition)
 
 
@@ -92,19 +100,21 @@ class Bench:
         self.config = config
         self.policy_dir = policy_dir
         self.world = SimulatedWorld(scenario)
-        self._envs: dict[tuple[bool, float, bool, str | None], DialogueEnv] = {}
+        self._envs: dict[tuple[bool, float, bool, str | None, str | None], DialogueEnv] = {}
 
     def env(self, aware: bool, error_rate: float, render: bool = False,
-            condition: str | None = None) -> DialogueEnv:
+            condition: str | None = None, profile: str | None = None) -> DialogueEnv:
         """The test environment of a manager kind at an error rate, or through the asr
-        channel of a noise condition (cached)."""
-        key = (aware, error_rate, render, condition)
+        channel of a noise condition, with the six test users in turn or one profile
+        (cached)."""
+        key = (aware, error_rate, render, condition, profile)
         if key not in self._envs:
             channel = ChannelConfig() if condition is None else ChannelConfig(
                 error_model="asr", asr_condition=condition,
                 error_model_file=self.config.error_model_file)
+            users = TEST_PROFILES if profile is None else (user_profile(profile),)
             simulation = SimulationConfig(fb_ratio=self.config.fb_ratio, error_rate=error_rate,
-                                          profiles=TEST_PROFILES, channel=channel)
+                                          profiles=users, channel=channel)
             self._envs[key] = DialogueEnv(self.scenario, DialogueEnvConfig(aware, simulation),
                                           render_mode="ansi" if render else None,
                                           world=self.world)
@@ -136,19 +146,23 @@ class Bench:
                 if done == config.protocol_length:
                     policy.save(path)
 
-        control = job.config == CONTROL
+        short = job.config == CONTROL or bool(job.repair_bonus)  # the protocol's length only
+        simulation = SimulationConfig(reward=RewardConfig(repair_bonus=job.repair_bonus)) \
+            if job.repair_bonus else None
         result = train(self.scenario, POLICY_NAMES[job.config],
-                       config.protocol_length if control else config.curve_dialogues,
+                       config.protocol_length if short else config.curve_dialogues,
                        job.seed, fb_schedule=config.schedule(job.config), config=config.ktd,
                        progress=False,
-                       checkpoints=(config.protocol_length,) if control else config.points,
-                       world=self.world, on_dialogue=save)
+                       checkpoints=(config.protocol_length,) if short else config.points,
+                       world=self.world, on_dialogue=None if job.repair_bonus else save,
+                       simulation=simulation)
         return replace(result, policy=None)
 
     def test(self, job: _TestJob) -> list[Outcome]:
         """Test one configuration on the first ``dialogues`` test dialogues of a seed."""
         policy = self.policy(job.config, job.weights)
-        env = self.env(BELIEF_AWARE[job.config], job.error_rate, condition=job.condition)
+        env = self.env(BELIEF_AWARE[job.config], job.error_rate, condition=job.condition,
+                       profile=job.profile)
         seed = self.config.test_seed(job.seed)
         return [play(env, policy, seed=seed, index=i) for i in range(job.dialogues)]
 
@@ -180,6 +194,9 @@ def _run_job(job: _TrainJob | _TestJob) -> tuple[tuple[object, ...], object]:
 def _jobs_before_training(config: EvaluationConfig) -> list[_TrainJob | _TestJob]:
     jobs: list[_TrainJob | _TestJob] = [_TrainJob(c, s) for s in config.seed_list
                                         for c in config.trained]
+    if config.repair_bonus:
+        jobs += [_TrainJob(c, s, config.repair_bonus) for s in config.seed_list
+                 for c in config.trained]
     for name in (*CONFIGS, *BOUNDS):
         if name in LEARNT_CONFIGS:
             continue
@@ -224,9 +241,17 @@ def _jobs_after_training(config: EvaluationConfig, name: str, seed: int,
     return jobs
 
 
+def _bonus_jobs(config: EvaluationConfig, name: str, seed: int,
+                result: TrainingResult) -> list[_TestJob]:
+    protocol = config.protocol_length
+    return [_TestJob("bonus", name, seed, config.error_rate, config.per_seed, protocol,
+                     result.snapshots[protocol])]
+
+
 def _cost(job: _TrainJob | _TestJob, config: EvaluationConfig) -> int:
     if isinstance(job, _TrainJob):
-        return config.protocol_length if job.config == CONTROL else config.curve_dialogues
+        short = job.config == CONTROL or job.repair_bonus
+        return config.protocol_length if short else config.curve_dialogues
     return job.dialogues
 
 
@@ -237,43 +262,64 @@ def total_cost(config: EvaluationConfig) -> int:
     curve = min(config.curve_test_dialogues, config.per_seed) * (len(config.points) - 1)
     learnt = config.curve_dialogues + per_config + curve
     control = config.protocol_length + config.per_seed if config.control else 0
-    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control)
+    bonus = len(config.trained) * (config.protocol_length + config.per_seed) \
+        if config.repair_bonus else 0
+    return config.seeds * (fixed * per_config + len(LEARNT_CONFIGS) * learnt + control + bonus)
+
+
+Job = _TrainJob | _TestJob
+Results = dict[tuple[object, ...], object]
 
 
 def run_jobs(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
-              policy_dir: Path | None, progress: bool, mp_context: str
-              ) -> dict[tuple[object, ...], object]:
-    bar = progress_bar(total_cost(config), "evaluate", progress, delay=0.5)
-    results: dict[tuple[object, ...], object] = {}
-
+              policy_dir: Path | None, progress: bool, mp_context: str,
+              backend: Backend = LOCAL) -> Results:
     def follow_up(key: tuple[object, ...], value: object) -> list[_TestJob]:
-        results[key] = value
         if key[0] == "train":
             assert isinstance(value, TrainingResult)  # a training job's result
             return _jobs_after_training(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
+        if key[0] == "train-bonus":
+            assert isinstance(value, TrainingResult)  # a training job's result
+            return _bonus_jobs(config, str(key[1]), int(key[2]), value)  # type: ignore[call-overload]
         return []
 
-    pending = _jobs_before_training(config)
+    return dispatch(scenario, reference, config, policy_dir, _jobs_before_training(config),
+                    follow_up, total_cost(config), "evaluate", progress, mp_context, backend)
+
+
+def dispatch(scenario: str | Path | Scenario, reference: str, config: EvaluationConfig,
+             policy_dir: Path | None, jobs: list[Job],
+             follow_up: Callable[[tuple[object, ...], object], list[_TestJob]],
+             total: int, label: str, progress: bool, mp_context: str,
+             backend: Backend = LOCAL) -> Results:
+    """Run ``jobs`` and the jobs ``follow_up(key, result)`` adds as results come in (a
+    training run's test blocks), in this process (one local worker) or on a backend's
+    workers: every result by its job's key."""
+    bar = progress_bar(total, label, progress, delay=0.5)
+    results: Results = {}
+    pending = list(jobs)
     try:
-        if config.workers == 1:
+        if config.workers == 1 and backend.local:
             bench = Bench(scenario, config, policy_dir)
             with long_lived_heap():
                 while pending:
                     job = pending.pop(0)
-                    pending += follow_up(*bench.run(job))
+                    key, value = bench.run(job)
+                    results[key] = value
+                    pending += follow_up(key, value)
                     bar.update(_cost(job, config))
         else:
-            context = get_context(mp_context)
-            with ProcessPoolExecutor(max_workers=config.workers, mp_context=context,
-                                     initializer=_init_worker,
-                                     initargs=(reference, config, policy_dir)) as pool:
-                running: dict[Future, _TrainJob | _TestJob] = {
-                    pool.submit(_run_job, job): job for job in pending}
+            with executor(backend, config.workers, _init_worker,
+                          (reference, config, policy_dir), mp_context) as pool:
+                running: dict[Future, Job] = {pool.submit(_run_job, job): job
+                                              for job in pending}
                 while running:
                     done, _ = wait(running, return_when=FIRST_COMPLETED)
                     for future in done:
                         job = running.pop(future)
-                        for follow in follow_up(*future.result()):
+                        key, value = future.result()
+                        results[key] = value
+                        for follow in follow_up(key, value):
                             running[pool.submit(_run_job, follow)] = follow
                         bar.update(_cost(job, config))
     finally:
@@ -288,11 +334,16 @@ def assemble(reference: str, config: EvaluationConfig,
     asr: dict[str, dict[str, dict[int, list[Outcome]]]] = {}
     curves: dict[str, dict[int, dict[int, list[Outcome]]]] = {}
     training: dict[str, dict[int, TrainingResult]] = {}
+    bonus: dict[str, dict[int, list[Outcome]]] = {}
     for key in sorted(results, key=repr):
         value = results[key]
         purpose, name, seed = str(key[0]), str(key[1]), int(key[2])  # type: ignore[call-overload]
+        if purpose == "train-bonus":
+            continue
         if purpose == "train":
             training.setdefault(name, {})[seed] = value  # type: ignore[assignment]
+        elif purpose == "bonus":
+            bonus.setdefault(name, {})[seed] = value  # type: ignore[assignment]
         elif purpose == "main":
             main.setdefault(name, {})[seed] = value  # type: ignore[assignment]
         elif purpose == "sweep":
@@ -310,8 +361,9 @@ def assemble(reference: str, config: EvaluationConfig,
                if n in main}
     ordered_asr = {c: {n: dict(sorted(asr[c][n].items())) for n in (*CONFIGS, *BOUNDS)
                        if n in asr[c]} for c in config.asr_conditions if c in asr}
+    ordered_bonus = {n: dict(sorted(bonus[n].items())) for n in config.trained if n in bonus}
     return EvaluationResult(reference, config, ordered, sweep, curves, training, elapsed,
-                            ordered_asr)
+                            ordered_asr, ordered_bonus)
 
 
-__all__ = ["Bench", "assemble", "run_jobs", "total_cost"]
+__all__ = ["Bench", "assemble", "dispatch", "run_jobs", "total_cost"]

@@ -14,8 +14,9 @@ not on the number of workers or on which worker ran which dialogue; two policies
 same seed see the same tasks and users (paired comparison).
 
 Parallelism: dialogues are split into chunks run by worker processes
-(`concurrent.futures.ProcessPoolExecutor`, ``spawn`` by default, ``fork`` optional); each worker
-loads the scenario, plays its event script and builds its managers once, then only resets.
+(`concurrent.futures.ProcessPoolExecutor`, ``spawn`` by default, ``fork`` optional; or Ray tasks,
+`scenarios.backends`); each worker loads the scenario, plays its event script and builds its
+managers once, then only resets.
 
 Logs: with ``log_path`` one JSON line per dialogue, in index order: the task, the profile, and
 every turn's system act, text, summary action and summary state, the user's meant act, words,
@@ -30,11 +31,9 @@ import json
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from multiprocessing import get_context
-from multiprocessing.context import BaseContext
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +48,7 @@ from his.parser import Parser
 from his.policy import Policy, make_policy
 from his.taskmodel import TaskModel
 from ontology.errors import BahisError
+from scenarios.backends import LOCAL, Backend, executor
 from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
 from scenarios.simulation.asr_model import load_asr_model
@@ -56,7 +56,14 @@ from scenarios.simulation.bounds import begin_dialogue, bound_policy
 from scenarios.simulation.channel import Channel, ChannelConfig
 from scenarios.simulation.metrics import KindMetrics, Outcome, RewardConfig, ends, summarise
 from scenarios.simulation.profiles import TEST_PROFILES, UserProfile
-from scenarios.simulation.tasks import Task, TaskConfig, TaskSampler, is_fb_index, prepare
+from scenarios.simulation.tasks import (
+    Task,
+    TaskConfig,
+    TaskSampler,
+    belief_agrees,
+    is_fb_index,
+    prepare,
+)
 from scenarios.simulation.user import SimulatedUser, UserTurn
 from scenarios.simulation.utterances import UserRealiser
 from scenarios.world.execution import ExecutionConfig, ExecutionError, execute
@@ -296,10 +303,12 @@ class DialogueRunner:
                 turns[-1].user = heard.record
                 turns.append(Turn(self._system(turn)))
         command, success, end = judge(turn, end, task)
+        agrees = belief_agrees(self.kb, task)  # before the command is carried out
         report = self._execute(command, index) if command is not None else None
         length = len(manager.turns)
-        outcome = Outcome(index, task.kind, success, length,
-                          config.reward.reward(length, success), end, profile.name, task.id)
+        reward = config.reward.reward(length, success, repaired=agrees and task.kind == "fb")
+        outcome = Outcome(index, task.kind, success, length, reward, end, profile.name, task.id,
+                          agrees)
         if not self.log:
             return outcome, None
         return outcome, {
@@ -308,6 +317,7 @@ class DialogueRunner:
             "turns": [{"system": t.system, "user": t.user} for t in turns],
             "execution": report,
             "success": success, "length": length, "reward": outcome.reward, "end": end,
+            "repaired": agrees,
         }
 
     def _hear(self, said: UserTurn, channel: Channel, rng: np.random.Generator,
@@ -421,11 +431,13 @@ class SimulationResult:
         """The ``simulate --json`` document (docs/cli.md):
 
             {"policy", "dialogues", "avg_reward", "avg_length", "success_rate",
-             "by_task": {"classic": {...}, "fb": {...}}}
+             "by_task": {"classic": {...}, "fb": {...}}, "belief_repair"}
 
-        each ``by_task`` entry with the same three figures, its ``dialogues`` and ``ci`` (the
-        95% intervals). ``extended`` adds the ALL intervals, the run's parameters, how the
-        dialogues ended and the throughput.
+        each ``by_task`` entry with the same four figures, its ``dialogues`` and ``ci`` (the
+        95% intervals); ``belief_repair`` is the share of dialogues that end with the user's
+        belief about the task object agreeing with the robot's (on FB tasks: repaired).
+        ``extended`` adds the ALL intervals, the run's parameters, how the dialogues ended and
+        the throughput.
         """
         overall = self.metrics["all"]
         document: dict[str, object] = {
@@ -436,6 +448,7 @@ class SimulationResult:
             "success_rate": round(overall.success_rate.mean, 4),
             "by_task": {"classic": self.metrics["classic"].as_json(),
                         "fb": self.metrics["fb"].as_json()},
+            "belief_repair": round(overall.belief_repair.mean, 4),
         }
         if self.config.channel.error_model != "uniform":
             channel = self.config.channel
@@ -469,6 +482,7 @@ def run_simulation(
     progress: bool = True,
     config: SimulationConfig | None = None,
     mp_context: str = "spawn",
+    backend: Backend = LOCAL,
 ) -> SimulationResult:
     """Run simulated dialogues and measure them.
 
@@ -487,6 +501,8 @@ def run_simulation(
         config: the rest of the configuration (its fb_ratio/error_rate are replaced by the
             arguments).
         mp_context: ``"spawn"`` (default, safe everywhere) or ``"fork"``.
+        backend: where the chunks of dialogues run: local worker processes (the default) or
+            a Ray cluster (`scenarios.backends.Backend`); the same numbers either way.
 
     Raises:
         SimulationError: bad numbers of dialogues or workers, or a bad ratio.
@@ -498,15 +514,16 @@ def run_simulation(
     config = replace(config or SimulationConfig(), fb_ratio=fb_ratio, error_rate=error_rate)
     if config.channel.error_model == "asr":  # a bad file is one line here, not in a worker
         load_asr_model(config.channel.error_model_file).condition(config.channel.asr_condition)
-    spec = RunnerSpec(_scenario_ref(scenario) if workers > 1 else scenario, policy_name,
+    here = workers == 1 and backend.local
+    spec = RunnerSpec(scenario if here else _scenario_ref(scenario), policy_name,
                       config, seed, policy_factory, log=log_path is not None)
     start = time.perf_counter()
     bar = progress_bar(dialogues, f"simulate {policy_name}", progress, delay=1.0)
     try:
-        if workers == 1:
+        if here:
             results = _run_here(spec, dialogues, bar.update)
         else:
-            results = _run_in_pool(spec, dialogues, workers, get_context(mp_context), bar.update)
+            results = _run_in_pool(spec, dialogues, workers, mp_context, bar.update, backend)
     finally:
         bar.close()
     elapsed = time.perf_counter() - start
@@ -533,11 +550,10 @@ def _run_here(spec: RunnerSpec, dialogues: int, done: Callable[[int], object]) -
     return results
 
 
-def _run_in_pool(spec: RunnerSpec, dialogues: int, workers: int, context: BaseContext,
-                 done: Callable[[int], object]) -> Results:
+def _run_in_pool(spec: RunnerSpec, dialogues: int, workers: int, mp_context: str,
+                 done: Callable[[int], object], backend: Backend = LOCAL) -> Results:
     results: Results = []
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                             initializer=_init_worker, initargs=(spec,)) as pool:
+    with executor(backend, workers, _init_worker, (spec,), mp_context) as pool:
         futures = [pool.submit(_run_chunk, chunk) for chunk in _chunks(dialogues, workers)]
         for future in as_completed(futures):
             chunk = future.result()
