@@ -24,7 +24,10 @@ Design decisions (see each module for the why):
   `KnowledgeBase.revision` (a digest of a graph's spatial facts, kept by the write-side
   mirror: no query), so a new dialogue on an unchanged world reads nothing.
 - Default store: Oxigraph (``KBConfig(store="oxigraph")``), 100-300x faster than rdflib's
-  memory store on the full divergence query (benchmarks/bench_kb.py).
+  memory store on the full divergence query (benchmarks/bench_kb.py), in memory or on disk
+  (``path=``), compacted as deletions pile up (`kb.compaction`). Stores are a public registry
+  (`register_store`); ``"sparql"`` puts the KB on a SPARQL 1.1 server that several processes
+  share, each seeing the others' writes before it answers (`kb.sparql_store`, `kb.sharing`).
 
 >>> from kb import KnowledgeBase, KBConfig, Description
 """
@@ -35,7 +38,7 @@ from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.knowledge_base import KnowledgeBase
 from kb.matching import Description, MatchSide
 from kb.records import BeliefChange, BeliefRecord, Fact, Revision
-from kb.stores import STORES
+from kb.stores import STORES, register_store
 
 __all__ = [
     "STORES",
@@ -50,4 +53,5 @@ __all__ = [
     "MatchSide",
     "Revision",
     "UnknownNameError",
+    "register_store",
 ]

@@ -14,11 +14,11 @@ from collections.abc import Callable, Iterable, Mapping
 
 from rdflib import RDFS, SKOS, URIRef
 
+from kb.backend import Quad, Row, bound
 from kb.errors import KnowledgeBaseError
 from kb.graphs import Triple, individual_triples, static_graph_of
 from kb.names import HUMAN, ROBOT, Individual, Names, check_identifier, local_name
 from kb.queries import static_types, static_values
-from kb.stores import Quad, Row, bound
 from ontology.domain import Domain, DomainClass, Kind, Words
 from ontology.vocabulary import GRAPH_STATIC, ORO
 

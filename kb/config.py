@@ -11,17 +11,46 @@ class KBConfig:
     """How a `KnowledgeBase` stores its dataset.
 
     Like a scikit-learn estimator's parameters, the fields are only stored here and validated
-    when the knowledge base opens the store, so a config can be built, compared and serialised
-    freely.
+    when the knowledge base opens the store (one-line `KnowledgeBaseError`s naming the field),
+    so a config can be built, compared and serialised freely.
 
     Attributes:
         store: a name of `kb.stores.STORES`: ``"oxigraph"`` (the default: on the benchmark of
             ``benchmarks/bench_kb.py`` it answers the full divergence query 100-300x and the
-            matching queries 4-20x faster than rdflib) or ``"memory"`` (rdflib's
-            pure-Python memory store).
+            matching queries 4-20x faster than rdflib), ``"memory"`` (rdflib's pure-Python
+            memory store) or ``"sparql"`` (any SPARQL 1.1 Query + Update endpoint, shared
+            with other processes), or one added with `kb.stores.register_store`.
         path: a directory for an on-disk Oxigraph store (persistent; reopening it restores
             the knowledge base); None keeps everything in memory.
+        url: the base of a SPARQL server (``"sparql"`` store): its endpoints are
+            ``url/query`` and ``url/update``, the layout of Oxigraph's server
+            (``http://127.0.0.1:7878``) and of Fuseki's (``http://host:3030/DATASET``).
+        query_endpoint, update_endpoint: the two endpoints given one by one (instead of
+            ``url``), for servers laid out otherwise.
+        timeout_s: how long the ``"sparql"`` store waits for the server on one request.
+        compact_ratio: an Oxigraph store is compacted (in memory: copied into a fresh store;
+            on disk: ``optimize()``) once the quads deleted since the last compaction reach
+            this multiple of the quads it held then: Oxigraph never frees a deleted quad, so
+            a long session's lookups would slow down (`kb.compaction`). None never compacts.
     """
 
     store: str = "oxigraph"
     path: Path | None = None
+    url: str | None = None
+    query_endpoint: str | None = None
+    update_endpoint: str | None = None
+    timeout_s: float = 30.0
+    compact_ratio: float | None = 1.0
+
+    def endpoints(self) -> tuple[str, str] | None:
+        """The (query, update) endpoints ``url`` or the two fields name; None when neither.
+
+        >>> KBConfig(store="sparql", url="http://127.0.0.1:7878/").endpoints()
+        ('http://127.0.0.1:7878/query', 'http://127.0.0.1:7878/update')
+        """
+        if self.url is not None:
+            base = self.url.rstrip("/")
+            return f"{base}/query", f"{base}/update"
+        if self.query_endpoint is not None and self.update_endpoint is not None:
+            return self.query_endpoint, self.update_endpoint
+        return None

@@ -50,8 +50,8 @@ from __future__ import annotations
 from collections.abc import Callable, Collection, Iterable
 from dataclasses import dataclass
 
+from kb.backend import Row
 from kb.queries import ROBOT, iri, values
-from kb.stores import Row
 from ontology.domain import Kind
 
 KIND_ORDER: tuple[Kind, ...] = (

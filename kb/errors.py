@@ -15,4 +15,12 @@ class KnowledgeBaseError(BahisError, ValueError):
     declaration, a malformed SPARQL query, a corrupt dataset file. The message is one line."""
 
 
-__all__ = ["KnowledgeBaseError", "UnknownNameError"]
+class StoreConflict(KnowledgeBaseError):
+    """A write to a shared store did not happen because another process wrote first.
+
+    The knowledge base catches it, brings its mirror up to date and runs the write again on
+    the fresh state (`kb.knowledge_base`); a caller only sees it when the store keeps changing
+    under every attempt."""
+
+
+__all__ = ["KnowledgeBaseError", "StoreConflict", "UnknownNameError"]

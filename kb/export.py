@@ -13,8 +13,8 @@ import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
+from kb.backend import FORMATS, Backend
 from kb.errors import KnowledgeBaseError, UnknownNameError
-from kb.stores import FORMATS, Backend
 
 _SUFFIXES = {".trig": "trig", ".nq": "nquads", ".nquads": "nquads"}
 

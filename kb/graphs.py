@@ -18,7 +18,7 @@ from collections.abc import Iterable
 
 from rdflib import OWL, RDF, RDFS, SKOS, Graph, Literal, URIRef
 
-from kb.stores import Quad
+from kb.backend import Quad
 from ontology.domain import DomainClass, Relation
 from ontology.vocabulary import BAHIS, GRAPH_STATIC
 

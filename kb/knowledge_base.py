@@ -17,6 +17,7 @@ from types import TracebackType
 
 from rdflib import Dataset, URIRef
 
+from kb.backend import Backend, Quad, Row, bound
 from kb.catalog import Catalog
 from kb.config import KBConfig
 from kb.divergence import (
@@ -52,7 +53,8 @@ from kb.queries import (
     user_prefixes,
 )
 from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
-from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
+from kb.sharing import Lock, RefreshingLock, retry_on_conflict
+from kb.stores import ClosedBackend, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
@@ -108,8 +110,11 @@ class KnowledgeBase:
     def _open(self, domain: Domain, config: KBConfig, source: tuple[Path, str] | None) -> None:
         self._domain = domain
         self._config = config
-        self._lock = threading.RLock()
         self._backend: Backend = open_store(config)
+        # on a store other processes write, entering the lock first catches up (kb.sharing)
+        self._lock: Lock = (
+            RefreshingLock(self._refresh) if self._backend.shared else threading.RLock()
+        )
         self._catalog = Catalog(domain)
         self._mirror = GraphMirror()
         self._subscribers: list[Callable[[BeliefChange], None]] = []
@@ -129,18 +134,32 @@ class KnowledgeBase:
         self._functional = frozenset(r.name for r in relations if r.spatial and r.functional)
         self._prefixes = user_prefixes(domain.namespace)
         try:
-            if source is not None:
-                if not self._backend.is_empty():
-                    raise KnowledgeBaseError(
-                        f"{config.path}: cannot import {source[0]} into a store that holds data"
-                    )
-                read_into(self._backend, *source)
-            elif self._backend.is_empty():
-                self._populate()
-            self._sync()
+            self._fill(source)
         except BaseException:
             self._backend.close()  # release an on-disk store's lock at once, then re-raise
             raise
+
+    @retry_on_conflict
+    def _fill(self, source: tuple[Path, str] | None) -> None:
+        """Imports ``source``, or writes the ontology into a new store, then mirrors it."""
+        self._backend.changed_elsewhere()  # a shared store: start from its current revision
+        if source is not None:
+            if not self._backend.is_empty():
+                where = self._config.path or self._config.url or "the store"
+                raise KnowledgeBaseError(
+                    f"{where}: cannot import {source[0]} into a store that holds data"
+                )
+            read_into(self._backend, *source)
+        elif self._backend.is_empty():
+            self._populate()
+        self._sync()
+
+    def _refresh(self) -> None:
+        """Rebuilds the mirror when another process wrote the shared store (`kb.sharing`):
+        called on entering the lock, so every method sees every write committed before it."""
+        if self._backend.changed_elsewhere():
+            self._sync()
+            self._declarations += 1  # readers re-read names: others may have declared some
 
     def _populate(self) -> None:
         """Writes the ontology and the individuals it declares into the static graph."""
@@ -228,10 +247,13 @@ class KnowledgeBase:
     def close(self) -> None:
         """Releases the store (an on-disk Oxigraph directory can then be reopened); any
         later use raises KnowledgeBaseError. Closing twice is harmless."""
-        with self._lock:
+        self._lock.acquire()  # not `with`: on a shared store that would query the server
+        try:
             if not isinstance(self._backend, ClosedBackend):
                 self._backend.close()
                 self._backend = ClosedBackend(self._backend.name)
+        finally:
+            self._lock.release()
 
     def __enter__(self) -> KnowledgeBase:
         return self
@@ -263,7 +285,7 @@ class KnowledgeBase:
 
     @property
     def store(self) -> str:
-        """The name of the store in use (``"memory"`` or ``"oxigraph"``)."""
+        """The name of the store in use (``"oxigraph"``, ``"memory"``, ``"sparql"``...)."""
         return self._backend.name
 
     @property
@@ -275,6 +297,7 @@ class KnowledgeBase:
         """
         return self._backend.dataset
 
+    @retry_on_conflict
     def add_individual(
         self,
         name: str,
@@ -325,6 +348,7 @@ class KnowledgeBase:
         """Declares the robot (one per knowledge base), typed ``oro:Robot``."""
         self._add_agent(name, ROBOT, labels)
 
+    @retry_on_conflict
     def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
         with self._lock:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
@@ -376,6 +400,7 @@ class KnowledgeBase:
             return self._names.resolve(name).words
 
     # ------------------------------------------------------------------ dynamic updates
+    @retry_on_conflict
     def update_robot(self, facts: FactsInput, step: int = 0, cause: str = "") -> list[str]:
         """Replaces the robot's facts about each listed subject, in one transaction.
 
@@ -408,6 +433,7 @@ class KnowledgeBase:
         """A scenario's ``beliefs:``: like `perceive`, provenance "injected"."""
         return self._update_human(agent, facts, step, cause, "injected")
 
+    @retry_on_conflict
     def inform(self, agent: str, subject: str, step: int, cause: str = "") -> list[str]:
         """The robot tells her where ``subject`` is: its own spatial facts, as "told"."""
         with self._lock:
@@ -420,6 +446,7 @@ class KnowledgeBase:
             ]
             return self._update_human(agent, {entry.name: facts}, step, cause, "told")
 
+    @retry_on_conflict
     def withdraw(self, agent: str, subject: str, step: int, cause: str = "") -> bool:
         """She saw that ``subject`` is not where she believed: her belief becomes unknown.
 
@@ -440,6 +467,7 @@ class KnowledgeBase:
         self._notify(notes)
         return bool(changed)
 
+    @retry_on_conflict
     def _update_human(
         self, agent: str, facts: FactsInput, step: int, cause: str, how: How
     ) -> list[str]:

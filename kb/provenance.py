@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from rdflib import RDF, Literal, URIRef
 
+from kb.backend import Quad
 from kb.graphs import GRAPH_PROVENANCE, record_iri
 from kb.queries import PROVENANCE, iri
 from kb.records import How
-from kb.stores import Quad
 from ontology.vocabulary import BAHIS
 
 HOW_TERMS: dict[How, URIRef] = {

@@ -1,123 +1,69 @@
 """The pluggable RDF stores behind a knowledge base, registered by name.
 
-Both stores hold one `rdflib.Dataset` (so the rest of rdflib's tooling works on either), but
-each runs the knowledge base's queries and writes the way that is fast on it:
+The bundled stores (`STORES`), each running the knowledge base's queries and writes the way
+that is fast on it:
 
 - ``"memory"``: rdflib's memory store; SPARQL texts are parsed once and kept (rdflib parses
   slowly, DESIGN.md), writes are plain ``add``/``remove``.
 - ``"oxigraph"``: Oxigraph through oxrdflib (``Dataset(store=OxigraphStore(...))``), in memory
-  or on disk. Queries go to the Oxigraph store as strings (LIBRARIES.md: a prepared rdflib
-  query on this store silently falls back to rdflib's slow evaluator), results come back as
-  Oxigraph terms without rdflib's conversion, and a write is one SPARQL update (one
-  transaction).
+  or on disk (``KBConfig(path=...)``). Queries go to the Oxigraph store as strings
+  (LIBRARIES.md: a prepared rdflib query on this store silently falls back to rdflib's slow
+  evaluator), results come back as Oxigraph terms without rdflib's conversion, a write is one
+  SPARQL update (one transaction), and the store is compacted as deletions pile up
+  (`kb.compaction`).
+- ``"sparql"``: any SPARQL 1.1 Query + Update endpoint (`kb.sparql_store`), which several
+  processes share.
 
-Cells of a result row are strings (the IRI, or the lexical form of a literal) or None when the
-variable is unbound: the knowledge base only ever asks for things whose kind it knows.
+A third party adds its own with `register_store`; a factory takes the `KBConfig` and returns
+a `kb.backend.Backend`.
 """
 
 from __future__ import annotations
 
-import contextlib
-import warnings
+import re
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType
-from typing import NoReturn, Protocol, TypeGuard
+from typing import NoReturn
 
 import pyoxigraph as ox
 from oxrdflib import OxigraphStore
 from pyparsing import ParseException
-from rdflib import BNode, Dataset, Graph, Literal, URIRef
+from rdflib import Dataset, Graph, URIRef
 from rdflib.exceptions import ParserError
 from rdflib.plugins.parsers.notation3 import BadSyntax
 from rdflib.plugins.sparql.processor import prepareQuery
 from rdflib.plugins.sparql.sparql import Query
 from rdflib.query import Result, ResultRow
-from rdflib.term import Node
 
+from kb.backend import (
+    FORMATS,
+    Backend,
+    Quad,
+    Row,
+    one_line,
+    ox_quad,
+    ox_value,
+    quad_text,
+    raw_result,
+    rdflib_quiet,
+    solutions,
+    to_ox,
+)
+from kb.compaction import Compaction, CompactionStats
 from kb.config import KBConfig
 from kb.errors import KnowledgeBaseError, UnknownNameError
-
-Quad = tuple[Node, Node, Node, URIRef]
-"""(subject, predicate, object, graph) in rdflib terms."""
-Row = tuple[str | None, ...]
-"""One result row: each cell the IRI or literal's lexical form, or None when unbound."""
-
-FORMATS: Mapping[str, tuple[str, ox.RdfFormat]] = MappingProxyType(
-    {"trig": ("trig", ox.RdfFormat.TRIG), "nquads": ("nquads", ox.RdfFormat.N_QUADS)}
-)
-"""Dataset formats: our name -> (rdflib's plugin name, Oxigraph's format)."""
+from kb.sparql_store import SparqlBackend
 
 _PREPARED_CACHE_SIZE = 512
 
 
-@contextlib.contextmanager
-def rdflib_quiet() -> Iterator[None]:
-    """Silence exactly the DeprecationWarnings rdflib 7.6 raises from its own internals.
-
-    LIBRARIES.md: ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
-    warn about rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
-    nothing about them. Every other warning still reaches the user.
-    """
-    with warnings.catch_warnings():
-        warnings.filterwarnings(
-            "ignore",
-            message=r"Dataset\.(default_context|contexts) is deprecated",
-            category=DeprecationWarning,
-        )
-        warnings.filterwarnings(
-            "ignore", message=r".*ConjunctiveGraph is deprecated", category=DeprecationWarning
-        )
-        yield
-
-
-def one_line(error: BaseException, limit: int = 200) -> str:
-    """An exception's message squeezed onto one line (parsers print whole grammars)."""
-    text = " ".join(str(error).split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-class Backend(Protocol):
-    """The operations a knowledge base needs from a store."""
-
-    name: str
-
-    @property
-    def dataset(self) -> Dataset:
-        """The rdflib Dataset over the store."""
-
-    @property
-    def hash_joins(self) -> bool:
-        """Whether the store hashes MINUS and evaluates LATERAL per row (Oxigraph): the
-        divergence query then uses the digests (`kb.divergence.digest_query`)."""
-
-    def select(self, query: str) -> list[Row]:
-        """Runs one of the knowledge base's own SELECT queries."""
-
-    def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
-        """Runs one SELECT once per set of initial variable bindings; rows concatenated."""
-
-    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
-        """Runs a user's raw query: a bool for ASK, (variables, rows) otherwise."""
-
-    def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
-        """Removes then adds quads, as one transaction where the store has them."""
-
-    def quads(self) -> Iterator[tuple[str, str, str, str]]:
-        """Every quad as N-Triples strings (Oxigraph's formatting for both stores, so plain and
-        xsd:string literals compare equal), for comparison and counting."""
-
-    def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
-        """Writes the whole dataset to ``path`` in format ``fmt`` (a key of FORMATS)."""
-
-    def load(self, path: Path, fmt: str) -> None:
-        """Adds the quads of a dataset file; raises KnowledgeBaseError when it is corrupt."""
-
-    def is_empty(self) -> bool:
-        """Whether the store holds no quad at all (a new store, not a reopened one)."""
-
-    def close(self) -> None:
-        """Releases the store (the on-disk lock of an Oxigraph directory)."""
+def refuse_fields(config: KBConfig, store: str, fields: Iterable[str], hint: str) -> None:
+    """A one-line error when ``config`` sets a field that ``store`` does not take."""
+    for name in fields:
+        value = getattr(config, name)
+        if value is not None:
+            raise KnowledgeBaseError(f"store {store!r} does not take {name}={value}: {hint}")
 
 
 class MemoryBackend:
@@ -126,11 +72,15 @@ class MemoryBackend:
     name = "memory"
     hash_joins = False
 
+    shared = False
+
     def __init__(self, config: KBConfig) -> None:
         if config.path is not None:
             raise KnowledgeBaseError(
                 f"store 'memory' cannot live on disk (path={config.path}): use store='oxigraph'"
             )
+        refuse_fields(config, self.name, ("url", "query_endpoint", "update_endpoint"),
+                      "a SPARQL server is store='sparql'")
         self.dataset = Dataset(store="Memory")
         self._graphs: dict[URIRef, Graph] = {}
         self._prepared: dict[str, Query] = {}
@@ -153,6 +103,9 @@ class MemoryBackend:
                     self._prepared.clear()
                 self._prepared[query] = prepared
         return prepared
+
+    def changed_elsewhere(self) -> bool:
+        return False  # only this process holds an rdflib memory store
 
     def select(self, query: str) -> list[Row]:
         with rdflib_quiet():
@@ -200,10 +153,10 @@ class MemoryBackend:
         for graph in list(self.dataset.graphs()):
             for s, p, o in graph:
                 yield (
-                    str(_to_ox(s)),
-                    str(_to_ox(p)),
-                    str(_to_ox(o)),
-                    str(_to_ox(graph.identifier)),
+                    str(to_ox(s)),
+                    str(to_ox(p)),
+                    str(to_ox(o)),
+                    str(to_ox(graph.identifier)),
                 )
 
     def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
@@ -228,38 +181,6 @@ class MemoryBackend:
         self._graphs.clear()
 
 
-def _to_ox(term: Node) -> ox.NamedNode | ox.BlankNode | ox.Literal:
-    if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
-    if isinstance(term, Literal):
-        if term.language:
-            return ox.Literal(str(term), language=term.language)
-        datatype = ox.NamedNode(str(term.datatype)) if term.datatype else None
-        return ox.Literal(str(term), datatype=datatype)
-    if isinstance(term, BNode):
-        return ox.BlankNode(str(term))
-    raise KnowledgeBaseError(f"cannot store the RDF term {term!r}")
-
-
-def bound(rows: Iterable[Row]) -> list[tuple[str, ...]]:
-    """The rows of a query that binds every variable it selects (the knowledge base's own
-    queries without OPTIONAL), typed as such.
-
-    Raises:
-        KnowledgeBaseError: a cell is unbound: the query is not of that kind.
-    """
-    found: list[tuple[str, ...]] = []
-    for row in rows:
-        if not _all_bound(row):
-            raise KnowledgeBaseError(f"a query left a variable unbound: {row!r}")
-        found.append(row)
-    return found
-
-
-def _all_bound(row: Row) -> TypeGuard[tuple[str, ...]]:
-    return None not in row
-
-
 def _result_rows(result: Result) -> list[Row]:
     """The rows of an rdflib SELECT result, each cell a string or None (unbound)."""
     return [
@@ -269,43 +190,23 @@ def _result_rows(result: Result) -> list[Row]:
     ]
 
 
-def _ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
-    """The Oxigraph quad of an rdflib one (a literal only as the object)."""
-    return ox.Quad(_ox_resource(s), _ox_iri(p), _to_ox(o), _ox_resource(g))
-
-
-def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
-    if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
-    if isinstance(term, BNode):
-        return ox.BlankNode(str(term))
-    raise KnowledgeBaseError(f"a subject or graph must be an IRI or a blank node, got {term!r}")
-
-
-def _ox_iri(term: Node) -> ox.NamedNode:
-    if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
-    raise KnowledgeBaseError(f"a predicate must be an IRI, got {term!r}")
-
-
-def _ox_value(term: ox.NamedNode | ox.BlankNode | ox.Literal | None) -> str | None:
-    return None if term is None else term.value
-
-
-def _solutions(result: ox.QuerySolutions | ox.QueryBoolean | ox.QueryTriples) -> ox.QuerySolutions:
-    """The solutions of one of the knowledge base's own SELECT queries."""
-    if not isinstance(result, ox.QuerySolutions):
-        raise KnowledgeBaseError("expected the solutions of a SELECT query")
-    return result
-
 
 class OxigraphBackend:
-    """Oxigraph (Rust) through oxrdflib: in memory, or persistent in ``config.path``."""
+    """Oxigraph (Rust) through oxrdflib: in memory, or persistent in ``config.path``.
+
+    An on-disk directory is locked by the process that opens it, so the store is never shared
+    and never changes behind the knowledge base's back; share a KB between processes through
+    ``oxigraph serve`` and the ``"sparql"`` store instead.
+    """
 
     name = "oxigraph"
     hash_joins = True
+    shared = False
 
     def __init__(self, config: KBConfig) -> None:
+        refuse_fields(config, self.name, ("url", "query_endpoint", "update_endpoint"),
+                      "a SPARQL server is store='sparql'")
+        self._on_disk = config.path is not None
         try:
             self._store = ox.Store(str(config.path)) if config.path is not None else ox.Store()
         except OSError as error:
@@ -314,11 +215,35 @@ class OxigraphBackend:
             ) from None
         self._rdflib_store = OxigraphStore(store=self._store)
         self.dataset = Dataset(store=self._rdflib_store)
+        self._compaction = Compaction(config.compact_ratio, self._size, self._compact)
+
+    @property
+    def compaction(self) -> CompactionStats:
+        """What compacting this store has cost so far."""
+        return self._compaction.stats
+
+    def _size(self) -> int:
+        return len(self._store)
+
+    def _compact(self) -> None:
+        """Frees the deleted quads (`kb.compaction`): on disk a RocksDB compaction; in memory
+        a copy of the live quads into a fresh store, swapped in under the rdflib Dataset so
+        that a caller holding `dataset` keeps reading the same (live) data."""
+        if self._on_disk:
+            self._store.optimize()
+            return
+        fresh = ox.Store()
+        fresh.bulk_extend(self._store)
+        self._store = fresh
+        self._rdflib_store._store = fresh
+
+    def changed_elsewhere(self) -> bool:
+        return False  # the directory lock keeps other processes out
 
     def select(self, query: str) -> list[Row]:
         # a list inside tuple(): 30% faster than a generator on the divergence rows
-        solutions = _solutions(self._store.query(query))
-        return [tuple([None if t is None else t.value for t in row]) for row in solutions]
+        found = solutions(self._store.query(query))
+        return [tuple([None if t is None else t.value for t in row]) for row in found]
 
     def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
         rows: list[Row] = []
@@ -326,39 +251,31 @@ class OxigraphBackend:
             subs: dict[ox.Variable, ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple] = {
                 ox.Variable(k): ox.NamedNode(str(v)) for k, v in binding.items()
             }
-            solutions = _solutions(self._store.query(query, substitutions=subs))
-            rows += [tuple(_ox_value(t) for t in solution) for solution in solutions]
+            found = solutions(self._store.query(query, substitutions=subs))
+            rows += [tuple(ox_value(t) for t in solution) for solution in found]
         return rows
 
     def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
         try:
-            result = self._store.query(query, prefixes=dict(prefixes))
-            if isinstance(result, ox.QueryBoolean):
-                return bool(result)
-            if isinstance(result, ox.QueryTriples):
-                triples: list[Row] = [
-                    (t.subject.value, t.predicate.value, t.object.value) for t in result
-                ]
-                return ["subject", "predicate", "object"], triples
-            variables = [v.value for v in result.variables]
-            return variables, [tuple(_ox_value(t) for t in solution) for solution in result]
+            return raw_result(self._store.query(query, prefixes=dict(prefixes)))
         except SyntaxError as error:
             raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
         except OSError as error:
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
-        removed = [_ox_quad(s, p, o, g) for s, p, o, g in remove]
-        added = [_ox_quad(s, p, o, g) for s, p, o, g in add]
+        removed = [ox_quad(s, p, o, g) for s, p, o, g in remove]
+        added = [ox_quad(s, p, o, g) for s, p, o, g in add]
         if not removed:
             if added:
                 self._store.extend(added)  # one transaction
             return
         # One SPARQL update is one transaction: on disk, a crash never leaves half a change.
-        text = "DELETE DATA { " + " ".join(_quad_text(q) for q in removed) + " }"
+        text = "DELETE DATA { " + " ".join(quad_text(q) for q in removed) + " }"
         if added:
-            text += " ; INSERT DATA { " + " ".join(_quad_text(q) for q in added) + " }"
+            text += " ; INSERT DATA { " + " ".join(quad_text(q) for q in added) + " }"
         self._store.update(text)
+        self._compaction.deleted(len(removed))
 
     def quads(self) -> Iterator[tuple[str, str, str, str]]:
         for quad in self._store:
@@ -383,10 +300,6 @@ class OxigraphBackend:
         del self._store
 
 
-def _quad_text(quad: ox.Quad) -> str:
-    return f"GRAPH {quad.graph_name} {{ {quad.subject} {quad.predicate} {quad.object} }}"
-
-
 class ClosedBackend:
     """What a closed knowledge base holds: every use is a clear error, not a crash."""
 
@@ -397,10 +310,69 @@ class ClosedBackend:
         raise KnowledgeBaseError(f"the knowledge base ({self.name} store) is closed")
 
 
-STORES: Mapping[str, Callable[[KBConfig], Backend]] = MappingProxyType(
-    {"memory": MemoryBackend, "oxigraph": OxigraphBackend}
-)
-"""Store name -> factory taking the config (rdflib's plugin idea, without global mutation)."""
+StoreFactory = Callable[[KBConfig], Backend]
+"""Builds a store from the knowledge base's config (validating the fields it uses)."""
+
+_FACTORIES: dict[str, StoreFactory] = {
+    "memory": MemoryBackend,
+    "oxigraph": OxigraphBackend,
+    "sparql": SparqlBackend,
+}
+STORES: Mapping[str, StoreFactory] = MappingProxyType(_FACTORIES)
+"""Store name -> factory: a read-only view of the registry `register_store` adds to."""
+
+_STORE_NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
+
+
+def register_store(
+    name: str, factory: StoreFactory, *, replace: bool = False
+) -> Callable[[], None]:
+    """Makes ``KBConfig(store=name)`` build its store with ``factory(config)``.
+
+    The registry is the one process-wide table of the knowledge base (like rdflib's store
+    plugins): register when the module that provides the store is imported.
+
+    Args:
+        name: a lower-case name (letters, digits, ``-``, ``_``).
+        factory: takes the `KBConfig`, validates the fields it uses (one-line
+            `KnowledgeBaseError`s) and returns a `kb.backend.Backend`.
+        replace: allow replacing a registered name (the bundled ones included).
+
+    Returns:
+        A function that undoes the registration (puts back what it replaced).
+
+    Raises:
+        KnowledgeBaseError: an invalid name, a factory that is not callable, or a name that is
+            taken without ``replace``.
+
+    >>> from kb import KBConfig
+    >>> unregister = register_store("memory-too", lambda config: MemoryBackend(KBConfig()))
+    >>> "memory-too" in STORES
+    True
+    >>> unregister(); "memory-too" in STORES
+    False
+    """
+    if not isinstance(name, str) or not _STORE_NAME.match(name):
+        raise KnowledgeBaseError(
+            f"a store name is lower-case letters, digits, '-' and '_', got {name!r}"
+        )
+    if not callable(factory):
+        raise KnowledgeBaseError(f"store {name!r}: the factory must be callable, got {factory!r}")
+    if name in _FACTORIES and not replace:
+        raise KnowledgeBaseError(
+            f"store {name!r} is already registered: pass replace=True to replace it"
+        )
+    previous = _FACTORIES.get(name)
+    _FACTORIES[name] = factory
+
+    def unregister() -> None:
+        if _FACTORIES.get(name) is factory:
+            if previous is None:
+                del _FACTORIES[name]
+            else:
+                _FACTORIES[name] = previous
+
+    return unregister
 
 
 def open_store(config: KBConfig) -> Backend:
@@ -410,3 +382,19 @@ def open_store(config: KBConfig) -> Backend:
     except KeyError:
         raise UnknownNameError("store", config.store, STORES) from None
     return factory(config)
+
+
+__all__ = [
+    "FORMATS",
+    "STORES",
+    "Backend",
+    "ClosedBackend",
+    "MemoryBackend",
+    "OxigraphBackend",
+    "Quad",
+    "Row",
+    "SparqlBackend",
+    "StoreFactory",
+    "open_store",
+    "register_store",
+]

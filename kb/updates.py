@@ -31,10 +31,10 @@ from typing import SupportsIndex
 
 from rdflib import URIRef
 
+from kb.backend import Quad
 from kb.errors import KnowledgeBaseError
 from kb.names import Names
 from kb.records import Revision
-from kb.stores import Quad
 from ontology.domain import Domain
 from ontology.vocabulary import BAHIS
 

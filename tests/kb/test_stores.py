@@ -12,7 +12,7 @@ from ontology.domain import Domain
 
 
 def test_registry_names_and_default() -> None:
-    assert set(STORES) == {"memory", "oxigraph"}
+    assert set(STORES) >= {"memory", "oxigraph", "sparql"}
     assert KBConfig().store == "oxigraph"
 
 

@@ -1,0 +1,202 @@
+"""What a knowledge base needs from a store (`Backend`), and the helpers every store shares.
+
+A store is anything that runs the knowledge base's SPARQL texts and applies its writes: the
+bundled ones are in `kb.stores` (rdflib memory, Oxigraph in process) and `kb.sparql_store`
+(any SPARQL 1.1 Query + Update endpoint); a third party registers its own with
+`kb.stores.register_store`.
+
+Cells of a result row are strings (the IRI, or the lexical form of a literal) or None when the
+variable is unbound: the knowledge base only ever asks for things whose kind it knows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import warnings
+from collections.abc import Iterable, Iterator, Mapping
+from pathlib import Path
+from types import MappingProxyType
+from typing import Protocol, TypeGuard
+
+import pyoxigraph as ox
+from rdflib import BNode, Dataset, Literal, URIRef
+from rdflib.term import Node
+
+from kb.errors import KnowledgeBaseError
+
+Quad = tuple[Node, Node, Node, URIRef]
+"""(subject, predicate, object, graph) in rdflib terms."""
+Row = tuple[str | None, ...]
+"""One result row: each cell the IRI or literal's lexical form, or None when unbound."""
+
+FORMATS: Mapping[str, tuple[str, ox.RdfFormat]] = MappingProxyType(
+    {"trig": ("trig", ox.RdfFormat.TRIG), "nquads": ("nquads", ox.RdfFormat.N_QUADS)}
+)
+"""Dataset formats: our name -> (rdflib's plugin name, Oxigraph's format)."""
+
+
+class Backend(Protocol):
+    """The operations a knowledge base needs from a store."""
+
+    name: str
+
+    @property
+    def dataset(self) -> Dataset:
+        """The rdflib Dataset over the store."""
+
+    @property
+    def hash_joins(self) -> bool:
+        """Whether the store hashes MINUS and evaluates LATERAL per row (Oxigraph): the
+        divergence query then uses the digests (`kb.divergence.digest_query`)."""
+
+    @property
+    def shared(self) -> bool:
+        """Whether other processes may write the same store (a SPARQL server): the knowledge
+        base then checks `changed_elsewhere` before it trusts what it mirrors, and retries a
+        write that raised `kb.errors.StoreConflict`."""
+
+    def changed_elsewhere(self) -> bool:
+        """Whether someone else wrote the store since this backend last wrote or asked
+        (always False for a store only this process can open)."""
+
+    def select(self, query: str) -> list[Row]:
+        """Runs one of the knowledge base's own SELECT queries."""
+
+    def select_bound(self, query: str, bindings: Iterable[Mapping[str, URIRef]]) -> list[Row]:
+        """Runs one SELECT once per set of initial variable bindings; rows concatenated."""
+
+    def run(self, query: str, prefixes: Mapping[str, str]) -> bool | tuple[list[str], list[Row]]:
+        """Runs a user's raw query: a bool for ASK, (variables, rows) otherwise."""
+
+    def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
+        """Removes then adds quads, as one transaction where the store has them."""
+
+    def quads(self) -> Iterator[tuple[str, str, str, str]]:
+        """Every quad as N-Triples strings (Oxigraph's formatting for every store, so plain and
+        xsd:string literals compare equal), for comparison and counting."""
+
+    def dump(self, path: Path, fmt: str, prefixes: Mapping[str, str]) -> None:
+        """Writes the whole dataset to ``path`` in format ``fmt`` (a key of FORMATS)."""
+
+    def load(self, path: Path, fmt: str) -> None:
+        """Adds the quads of a dataset file; raises KnowledgeBaseError when it is corrupt."""
+
+    def is_empty(self) -> bool:
+        """Whether the store holds no quad at all (a new store, not a reopened one)."""
+
+    def close(self) -> None:
+        """Releases the store (the on-disk lock of an Oxigraph directory, a connection)."""
+
+
+@contextlib.contextmanager
+def rdflib_quiet() -> Iterator[None]:
+    """Silence exactly the DeprecationWarnings rdflib 7.6 raises from its own internals.
+
+    LIBRARIES.md: ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
+    warn about rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
+    nothing about them. Every other warning still reaches the user.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings(
+            "ignore",
+            message=r"Dataset\.(default_context|contexts) is deprecated",
+            category=DeprecationWarning,
+        )
+        warnings.filterwarnings(
+            "ignore", message=r".*ConjunctiveGraph is deprecated", category=DeprecationWarning
+        )
+        yield
+
+
+def one_line(error: BaseException | str, limit: int = 200) -> str:
+    """An exception's message squeezed onto one line (parsers print whole grammars)."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def bound(rows: Iterable[Row]) -> list[tuple[str, ...]]:
+    """The rows of a query that binds every variable it selects (the knowledge base's own
+    queries without OPTIONAL), typed as such.
+
+    Raises:
+        KnowledgeBaseError: a cell is unbound: the query is not of that kind.
+    """
+    found: list[tuple[str, ...]] = []
+    for row in rows:
+        if not _all_bound(row):
+            raise KnowledgeBaseError(f"a query left a variable unbound: {row!r}")
+        found.append(row)
+    return found
+
+
+def _all_bound(row: Row) -> TypeGuard[tuple[str, ...]]:
+    return None not in row
+
+
+OxTerm = ox.NamedNode | ox.BlankNode | ox.Literal
+"""An Oxigraph term a quad's object may be."""
+
+
+def to_ox(term: Node) -> OxTerm:
+    """The Oxigraph term of an rdflib one."""
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    if isinstance(term, Literal):
+        if term.language:
+            return ox.Literal(str(term), language=term.language)
+        datatype = ox.NamedNode(str(term.datatype)) if term.datatype else None
+        return ox.Literal(str(term), datatype=datatype)
+    if isinstance(term, BNode):
+        return ox.BlankNode(str(term))
+    raise KnowledgeBaseError(f"cannot store the RDF term {term!r}")
+
+
+def ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
+    """The Oxigraph quad of an rdflib one (a literal only as the object)."""
+    return ox.Quad(_ox_resource(s), _ox_iri(p), to_ox(o), _ox_resource(g))
+
+
+def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    if isinstance(term, BNode):
+        return ox.BlankNode(str(term))
+    raise KnowledgeBaseError(f"a subject or graph must be an IRI or a blank node, got {term!r}")
+
+
+def _ox_iri(term: Node) -> ox.NamedNode:
+    if isinstance(term, URIRef):
+        return ox.NamedNode(str(term))
+    raise KnowledgeBaseError(f"a predicate must be an IRI, got {term!r}")
+
+
+def ox_value(term: OxTerm | ox.Triple | None) -> str | None:
+    """A result cell: the IRI, blank node id or literal's lexical form, None when unbound."""
+    return None if term is None or isinstance(term, ox.Triple) else term.value
+
+
+def quad_text(quad: ox.Quad) -> str:
+    """The quad in SPARQL Update syntax (``GRAPH <g> { s p o }``): N-Triples terms are valid
+    SPARQL terms."""
+    return f"GRAPH {quad.graph_name} {{ {quad.subject} {quad.predicate} {quad.object} }}"
+
+
+def solutions(result: ox.QuerySolutions | ox.QueryBoolean | ox.QueryTriples) -> ox.QuerySolutions:
+    """The solutions of one of the knowledge base's own SELECT queries."""
+    if not isinstance(result, ox.QuerySolutions):
+        raise KnowledgeBaseError("expected the solutions of a SELECT query")
+    return result
+
+
+def raw_result(
+    result: ox.QuerySolutions | ox.QueryBoolean | ox.QueryTriples,
+) -> bool | tuple[list[str], list[Row]]:
+    """A user's query result from Oxigraph's objects (`Backend.run`): a bool for ASK,
+    subject/predicate/object rows for CONSTRUCT and DESCRIBE, variables and rows otherwise."""
+    if isinstance(result, ox.QueryBoolean):
+        return bool(result)
+    if isinstance(result, ox.QueryTriples):
+        triples: list[Row] = [(t.subject.value, t.predicate.value, t.object.value) for t in result]
+        return ["subject", "predicate", "object"], triples
+    variables = [v.value for v in result.variables]
+    return variables, [tuple(ox_value(t) for t in solution) for solution in result]
