@@ -4,18 +4,34 @@ Every command that reports data prints human-readable text, or exactly one JSON 
 ``--json`` (spec/interfaces.md). Errors a user can cause are `BahisError`s: they are printed as one
 line on stderr with exit code 2, never as a traceback. Heavy libraries are imported inside the
 command that needs them, so ``bahis --help`` starts fast.
+
+Every command that builds a knowledge base takes ``--store NAME`` and ``--kb PATH_OR_URL``
+(`_kb_config`): a directory is an on-disk Oxigraph store, an ``http(s)://`` URL a SPARQL server.
+A store that already holds a knowledge base is read as it is by the commands that only read the
+KB (facts, divergence, sparql, export); the commands that run the world (demo, chat, render)
+build it from the scenario and need an empty store. The study's commands (simulate, train,
+evaluate) take neither: each worker process builds and restores its own in-memory world before
+every dialogue, which a shared or on-disk store would only slow down and make depend on the
+other workers.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
-from collections.abc import Callable, Sequence
-from typing import Any
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ontology.errors import BahisError
+
+if TYPE_CHECKING:
+    from kb import KBConfig, KnowledgeBase
+    from scenarios.format.model import Scenario
+    from scenarios.world.situation import Situation
 
 EXIT_BAD_INPUT = 2
 
@@ -25,20 +41,96 @@ def _print_json(document: Any) -> None:
     sys.stdout.write("\n")
 
 
-def _situation(args: argparse.Namespace, *, play_events: bool = True):
-    from scenarios.world.situation import Situation, load_scenario
+def _kb_config(args: argparse.Namespace) -> KBConfig:
+    """The store ``--store`` and ``--kb`` name: by default Oxigraph in memory; ``--kb DIR`` an
+    on-disk Oxigraph store, ``--kb http(s)://...`` the SPARQL server there (its url/query and
+    url/update endpoints); ``--store`` picks another registered store for the same target."""
+    from kb import KBConfig
 
-    situation = Situation(load_scenario(args.scenario))
-    if play_events:
-        situation.play()
-    return situation
+    store, target = args.store, args.kb
+    if target is None:
+        if store == "sparql":
+            raise BahisError("--store sparql needs --kb URL, e.g. --kb http://127.0.0.1:7878")
+        return KBConfig(store=store or KBConfig.store)
+    if target.startswith(("http://", "https://")):
+        return KBConfig(store=store or "sparql", url=target)
+    return KBConfig(store=store or KBConfig.store, path=Path(target))
+
+
+def _stored(scenario: Scenario, args: argparse.Namespace, config: KBConfig) -> KnowledgeBase | None:
+    """The knowledge base the store ``--kb`` names already holds (its agents declared), opened
+    as it is; None (and the store left as it was found) for a new store or without ``--kb``."""
+    from kb import KnowledgeBase, KnowledgeBaseError
+
+    if args.kb is None:
+        return None
+    kb = KnowledgeBase(scenario.domain, config)
+    try:
+        kb.robot  # noqa: B018 - raises when the store holds no scenario's agents
+    except KnowledgeBaseError:
+        if not kb.humans:
+            kb.close()
+            return None
+    return kb
+
+
+def _new_store(scenario: Scenario, args: argparse.Namespace) -> KBConfig:
+    """The store to build the scenario's world into; an error when it holds a KB already."""
+    config = _kb_config(args)
+    existing = _stored(scenario, args, config)
+    if existing is not None:
+        existing.close()
+        raise BahisError(
+            f"{args.kb} already holds a knowledge base: `bahis {args.command}` builds its world "
+            "from the scenario into an empty store (remove the directory or start a fresh "
+            "server); facts, divergence, sparql and export read a stored one"
+        )
+    return config
+
+
+@contextlib.contextmanager
+def _world(args: argparse.Namespace, *, play_events: bool = True) -> Iterator[Situation]:
+    """The scenario brought to life in the chosen store (events played unless told not to);
+    its knowledge base is closed afterwards (a shared store's bookkeeping is cleaned)."""
+    from scenarios.world.situation import Situation, SituationConfig, load_scenario
+
+    scenario = load_scenario(args.scenario)
+    situation = Situation(scenario, SituationConfig(kb=_new_store(scenario, args)))
+    try:
+        if play_events:
+            situation.play()
+        yield situation
+    finally:
+        situation.kb.close()
+
+
+@contextlib.contextmanager
+def _knowledge_base(
+    args: argparse.Namespace, *, play_events: bool = True
+) -> Iterator[KnowledgeBase]:
+    """The knowledge base a store already holds (read as it is: the scenario only gives the
+    domain), or the scenario's, built and played into the store; closed afterwards."""
+    from scenarios.world.situation import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    kb = _stored(scenario, args, _kb_config(args))
+    if kb is None:
+        with _world(args, play_events=play_events) as situation:
+            yield situation.kb
+        return
+    print(f"bahis: reading the knowledge base stored in {args.kb} (the scenario's events are "
+          "not played again)", file=sys.stderr)
+    try:
+        yield kb
+    finally:
+        kb.close()
 
 
 def cmd_facts(args: argparse.Namespace) -> int:
     from scenarios.app.tables import facts_table
 
-    situation = _situation(args, play_events=not args.no_events)
-    facts = situation.kb.facts(args.agent)
+    with _knowledge_base(args, play_events=not args.no_events) as kb:
+        facts = kb.facts(args.agent)
     if args.json:
         _print_json({agent: [list(fact) for fact in rows] for agent, rows in facts.items()})
     else:
@@ -49,12 +141,28 @@ def cmd_facts(args: argparse.Namespace) -> int:
 def cmd_divergence(args: argparse.Namespace) -> int:
     from scenarios.app.tables import divergence_table
 
-    situation = _situation(args)
-    divergences = situation.kb.divergences(args.agent)
+    with _knowledge_base(args) as kb:
+        divergences = kb.divergences(args.agent)
     if args.json:
         _print_json([d.as_dict() for d in divergences])
     else:
         print(divergence_table(divergences))
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from kb import KnowledgeBaseError
+    from kb.export import check_format
+
+    out = Path(args.out)
+    try:  # an unknown suffix fails before the world is built
+        fmt = check_format(None, out)
+    except KnowledgeBaseError:
+        raise BahisError(f"--out {out}: the suffix gives the format: use .trig (TriG) or .nq "
+                         "(N-Quads)") from None
+    with _knowledge_base(args, play_events=not args.no_events) as kb:
+        kb.export(out, format=fmt)
+    print(out)
     return 0
 
 
@@ -69,8 +177,8 @@ def cmd_sparql(args: argparse.Namespace) -> int:
         if not candidate.is_file():
             raise BahisError(f"{query}: no such query file")
         query = candidate.read_text(encoding="utf-8")
-    situation = _situation(args)
-    result = situation.kb.sparql(query)
+    with _knowledge_base(args) as kb:
+        result = kb.sparql(query)
     if args.json:
         _print_json(result)
     elif isinstance(result, bool):
@@ -103,8 +211,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_render(args: argparse.Namespace) -> int:
     from scenarios.app.render import render_floor_plan
 
-    situation = _situation(args, play_events=args.after_events)
-    path = render_floor_plan(situation, args.out, agent=args.agent)
+    with _world(args, play_events=args.after_events) as situation:
+        path = render_floor_plan(situation, args.out, agent=args.agent)
     print(path)
     return 0
 
@@ -120,13 +228,13 @@ def cmd_chat(args: argparse.Namespace) -> int:
         speech = ChatSpeech.from_options(speech_in=args.speech_in or (), mic=args.mic,
                                          speak=args.speak, speak_to=args.speak_to,
                                          voice=args.voice)
-    situation = _situation(args)
-    manager = make_manager(situation, args.policy, args.user, args.policy_file)
-    spoken = speech.user_turns(manager) if speech else None
-    interactive = sys.stdin.isatty() and not args.json and spoken is None
-    run_chat(manager, spoken if spoken is not None else sys.stdin, sys.stdout,
-             as_json=args.json, interactive=interactive,
-             voice=speech.voice if speech else None)
+    with _world(args) as situation:
+        manager = make_manager(situation, args.policy, args.user, args.policy_file)
+        spoken = speech.user_turns(manager) if speech else None
+        interactive = sys.stdin.isatty() and not args.json and spoken is None
+        run_chat(manager, spoken if spoken is not None else sys.stdin, sys.stdout,
+                 as_json=args.json, interactive=interactive,
+                 voice=speech.voice if speech else None)
     return 0
 
 
@@ -205,8 +313,10 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     from scenarios.app.demo import run_demo
+    from scenarios.world.situation import SituationConfig, load_scenario
 
-    return run_demo(args.scenario, out=sys.stdout)
+    config = _new_store(load_scenario(args.scenario), args)
+    return run_demo(args.scenario, out=sys.stdout, config=SituationConfig(kb=config))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -218,30 +328,47 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def command(name: str, handler: Callable[[argparse.Namespace], int], help_text: str,
-                *, scenario: bool = True, json_flag: bool = True) -> argparse.ArgumentParser:
+                *, scenario: bool = True, json_flag: bool = True,
+                store: bool = False) -> argparse.ArgumentParser:
         sub = commands.add_parser(name, help=help_text, description=help_text)
         if scenario:
             sub.add_argument("scenario", metavar="SCENARIO",
                              help="a bundled scenario name (flat) or a path to a scenario YAML")
         if json_flag:
             sub.add_argument("--json", action="store_true", help="print one JSON document")
+        if store:
+            sub.add_argument("--store", metavar="NAME",
+                             help="the knowledge base's store: oxigraph (default), memory, sparql "
+                             "or a registered one")
+            sub.add_argument("--kb", metavar="PATH_OR_URL",
+                             help="where the knowledge base lives: a directory (on-disk "
+                             "Oxigraph, kept) or a SPARQL server's URL (URL/query, URL/update, "
+                             "shared); default: in memory")
         sub.set_defaults(handler=handler)
         return sub
 
     demo = command("demo", cmd_demo, "the main job: events, divergent beliefs, dialogues",
-                   scenario=False, json_flag=False)
+                   scenario=False, json_flag=False, store=True)
     demo.add_argument("scenario", nargs="?", default="flat", metavar="SCENARIO")
 
-    facts = command("facts", cmd_facts, "the facts of each agent's graph after the event script")
+    facts = command("facts", cmd_facts, "the facts of each agent's graph after the event script",
+                    store=True)
     facts.add_argument("--agent", help="only this agent's graph (e.g. ROBOT, ALICE)")
     facts.add_argument("--no-events", action="store_true", help="before the event script")
 
     divergence = command("divergence", cmd_divergence,
-                         "where a human's beliefs differ from the robot's, after the events")
+                         "where a human's beliefs differ from the robot's, after the events",
+                         store=True)
     divergence.add_argument("--agent", help="only this human")
 
-    sparql = command("sparql", cmd_sparql, "run a SPARQL 1.1 query over the dataset")
+    sparql = command("sparql", cmd_sparql, "run a SPARQL 1.1 query over the dataset", store=True)
     sparql.add_argument("query", metavar="QUERY_OR_FILE", help="a query, or a .rq/.sparql file")
+
+    export = command("export", cmd_export, "write the whole dataset (every graph, provenance "
+                     "included) as TriG or N-Quads", json_flag=False, store=True)
+    export.add_argument("--out", required=True, metavar="FILE.trig|FILE.nq",
+                        help="the file to write (atomically); its suffix gives the format")
+    export.add_argument("--no-events", action="store_true", help="before the event script")
 
     validate = command("validate", cmd_validate,
                        "check an ontology or scenario file and report every problem",
@@ -249,7 +376,7 @@ def _parser() -> argparse.ArgumentParser:
     validate.add_argument("file", metavar="FILE")
 
     chat = command("chat", cmd_chat, "talk to the robot (one utterance per line on stdin; "
-                   "'@ID' in a line is a pointing gesture)")
+                   "'@ID' in a line is a pointing gesture)", store=True)
     chat.add_argument("--policy", default="ba-hdc",
                       help="hdc, ba-hdc, learnt or ba-learnt (default: ba-hdc)")
     chat.add_argument("--user", help="the human who talks (default: the first one)")
@@ -306,7 +433,8 @@ def _parser() -> argparse.ArgumentParser:
                           help="length of the learning curves (default 150)")
     evaluate.add_argument("--out", metavar="DIR", help="write report.md, evaluation.json, PNGs")
 
-    render = command("render", cmd_render, "a PNG of the floor plan", json_flag=False)
+    render = command("render", cmd_render, "a PNG of the floor plan", json_flag=False,
+                     store=True)
     render.add_argument("--out", required=True, metavar="FILE.png")
     render.add_argument("--agent", help="draw this human's believed positions beside the true ones")
     render.add_argument("--after-events", action="store_true", help="after the event script")

@@ -19,7 +19,7 @@ from scenarios.experiment.report import text_summary
 from scenarios.experiment.run import quick_evaluation
 from scenarios.simulation.metrics import study_table
 from scenarios.simulation.runner import compare
-from scenarios.world.situation import Situation, load_scenario
+from scenarios.world.situation import Situation, SituationConfig, load_scenario
 
 LOCATION_RELATIONS = ("isOn", "isIn")
 DEMO_DIALOGUES = 200
@@ -47,10 +47,22 @@ def locations_table(situation: Situation) -> str:
     return table(["object", *agents], rows)
 
 
-def run_demo(scenario: str = "flat", out: TextIO | None = None) -> int:
-    """Play the scenario and print the belief state; returns the exit code."""
+def run_demo(scenario: str = "flat", out: TextIO | None = None,
+             config: SituationConfig | None = None) -> int:
+    """Play the scenario and print the belief state; returns the exit code.
+
+    ``config`` holds the store of the played world's knowledge base (``bahis demo --kb``: kept
+    there for inspection); the transcripts and simulated dialogues run on their own worlds.
+    """
     out = out or sys.stdout
-    situation = Situation(load_scenario(scenario))
+    situation = Situation(load_scenario(scenario), config)
+    try:
+        return _demo(scenario, situation, out)
+    finally:
+        situation.kb.close()
+
+
+def _demo(scenario: str, situation: Situation, out: TextIO) -> int:
     _heading(out, f"Scenario {situation.scenario.name!r}: events")
     for event in situation.scenario.events:
         report = situation.apply(event)
