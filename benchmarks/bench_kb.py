@@ -28,22 +28,40 @@ Cases:
 - ``match_subclass_path``: the same as ``match`` by hand with ``rdfs:subClassOf*`` instead
   of the materialised class closure (through `KnowledgeBase.sparql`), to measure the choice;
 - ``perceive``: one human perceiving 100 objects of which 10 moved (the reasoner's write path).
+- ``long_session`` (`long_session`): one subject of the robot's graph rewritten 20,000 times,
+  to a state never seen before each time (the worst case: every rewrite leaves new dead
+  entries in Oxigraph, `kb.compaction`) or cycling among six places (a robot watching the same
+  room); the lookup of that subject (`KnowledgeBase.facts_about`), a scan of all its quads
+  (digest included, through `KnowledgeBase.sparql`) and the divergence from scratch, at the
+  start, at the end and at their worst (sampled every 1000 rewrites), without compaction, with
+  the default compaction in memory, and on disk (``optimize()``); what the compactions cost
+  (``compaction_share``: their time over the time of the rewrites, compactions included).
+- ``sparql_store`` (`sparql_store`): the cases above on the ``"sparql"`` store against a real
+  ``oxigraph serve`` (skipped when the command is missing), beside the embedded store.
 
-Usage: ``python benchmarks/bench_kb.py [--quick]``
+Usage: ``python benchmarks/bench_kb.py [--quick] [--case long_session|sparql_store]``
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
-from collections.abc import Callable
+import urllib.request
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import numpy as np
 from rdflib import OWL, RDF, RDFS, Graph, Literal, Namespace
 
 from kb import Description, KBConfig, KnowledgeBase
+from kb.config import CompactionConfig
 from ontology.domain import (
     Attribute,
     AttributeValue,
@@ -120,11 +138,14 @@ class World:
         ]
 
 
-def build(store: str, objects: int, humans: int, seed: int = 7) -> tuple[KnowledgeBase, World]:
+def build(
+    store: str | KBConfig, objects: int, humans: int, seed: int = 7
+) -> tuple[KnowledgeBase, World]:
     """A knowledge base filled through the public API."""
     rng = np.random.default_rng(seed)
     world = World(objects, humans, rng)
-    kb = KnowledgeBase(bench_domain(), KBConfig(store=store))
+    config = store if isinstance(store, KBConfig) else KBConfig(store=store)
+    kb = KnowledgeBase(bench_domain(), config)
     kb.add_robot("ROBOT")
     for h in world.humans:
         kb.add_human(h)
@@ -190,9 +211,12 @@ def subclass_path_query(
     )
 
 
-def run_case(store: str, objects: int, humans: int, runs: int, out: list[dict]) -> None:
+def run_case(
+    store: str | KBConfig, objects: int, humans: int, runs: int, out: list[dict]
+) -> None:
     """Builds one world and times every case on it."""
     kb, world = build(store, objects, humans)
+    store = kb.store
     human = world.humans[0]
     probe = world.objects[0]
     table = world.tables[world.place[probe]]
@@ -248,10 +272,142 @@ def run_case(store: str, objects: int, humans: int, runs: int, out: list[dict]) 
     kb.close()
 
 
+def median_us(fn: Callable[[], object], runs: int) -> float:
+    """The median wall time of ``fn`` in microseconds."""
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return round(statistics.median(times) * 1e6, 1)
+
+
+def long_session(
+    strategy: str, workload: str, objects: int, rewrites: int, samples: int, directory: Path
+) -> dict:
+    """One subject rewritten ``rewrites`` times (see the module docstring); one JSON row.
+
+    Strategies: ``none`` (Oxigraph in memory, never compacted), ``memory`` (in memory, the
+    default `CompactionConfig`), ``disk`` (on disk, the default compaction: ``optimize()``).
+    """
+    compaction = None if strategy == "none" else CompactionConfig()
+    path = directory / f"{strategy}-{workload}" if strategy == "disk" else None
+    kb, world = build(KBConfig(path=path, compaction=compaction), objects, 1)
+    subject = world.objects[0]
+    tables, others = world.tables, world.objects[1:]
+    places = [(tables[t], others[t]) for t in range(6)]
+    scan = f"SELECT ?p ?o WHERE {{ GRAPH graph:robot {{ ex:{subject} ?p ?o }} }}"
+
+    def state(i: int) -> list[tuple[str, str]]:
+        if workload == "cycling":
+            table, neighbour = places[i % len(places)]
+        else:  # (table, neighbour) never repeats within len(tables) * len(others) rewrites
+            table, neighbour = tables[i % len(tables)], others[(i // len(tables)) % len(others)]
+        return [("isOn", table), ("isNextTo", neighbour)]
+
+    def measure(runs: int) -> dict[str, float]:
+        return {
+            "lookup": median_us(lambda: kb.facts_about(None, subject), runs),
+            "scan": median_us(lambda: kb.sparql(scan), runs),
+            "divergence_fresh": median_us(lambda: kb.divergences(fresh=True), 5),
+        }
+
+    start = measure(samples)
+    worst = dict(start)
+    writing = 0.0
+    for i in range(1, rewrites + 1):
+        begin = time.perf_counter()
+        kb.update_robot({subject: state(i)}, step=i)
+        writing += time.perf_counter() - begin
+        # often enough to see every phase between two compactions (3 deletions a rewrite:
+        # one every 500 rewrites of the subject)
+        if i % 250 == 0:
+            worst = {k: max(v, worst[k]) for k, v in measure(samples // 3).items()}
+    end = measure(samples)
+    # the store's own bookkeeping (not part of the KB's API): what compacting cost
+    stats = getattr(kb._backend, "compaction", None)
+    row: dict = {"name": "long_session", "strategy": strategy, "workload": workload,
+                 "objects": objects, "quads": len(kb.quads()), "rewrites": rewrites}
+    for key in start:
+        row[f"{key}_start_us"] = start[key]
+        row[f"{key}_end_us"] = end[key]
+        row[f"{key}_max_us"] = worst[key]
+    row["rewrites_s"] = round(writing, 2)
+    row["compactions"] = stats.compactions if stats else 0
+    row["compaction_s"] = round(stats.seconds, 3) if stats else 0.0
+    row["compaction_share"] = round(row["compaction_s"] / writing, 3)
+    kb.close()
+    return row
+
+
+def run_long_session(quick: bool) -> list[dict]:
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for workload in ("new_states", "cycling"):
+            for strategy in ("none", "memory", "disk"):
+                if quick and strategy == "disk":
+                    continue
+                row = long_session(strategy, workload, objects=1000, rewrites=20_000,
+                                   samples=100 if quick else 300, directory=Path(tmp))
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    return rows
+
+
+@contextmanager
+def oxigraph_server() -> Iterator[str | None]:
+    """``oxigraph serve`` in memory on a free loopback port; None when it is not installed."""
+    import socket
+
+    beside = Path(sys.executable).parent / "oxigraph"
+    command = shutil.which("oxigraph") or (str(beside) if beside.is_file() else None)
+    if command is None:
+        yield None
+        return
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    server = subprocess.Popen([command, "serve", "--bind", f"127.0.0.1:{port}"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        assert server.stdout is not None
+        server.stdout.readline()  # "Listening for requests at ..."
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        server.terminate()
+        server.wait()
+
+
+def run_sparql_store(quick: bool) -> list[dict]:
+    """The cases on the ``"sparql"`` store (a real server, loopback HTTP) beside the embedded
+    Oxigraph store, on the same worlds."""
+    rows: list[dict] = []
+    grid = [(50, 1), (500, 5)] if quick else [(50, 1), (500, 5), (1000, 5)]
+    with oxigraph_server() as url:
+        if url is None:
+            print(json.dumps({"name": "sparql_store", "skipped": "no oxigraph command"}))
+            return rows
+        for objects, humans in grid:
+            run_case("oxigraph", objects, humans, 15, rows)
+            run_case(KBConfig(store="sparql", url=url), objects, humans, 15, rows)
+            request = urllib.request.Request(f"{url}/update", data=b"DROP ALL", headers={
+                "Content-Type": "application/sparql-update"})
+            urllib.request.urlopen(request, timeout=30).close()  # the next world starts empty
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes and few runs (CI)")
+    parser.add_argument("--case", choices=["long_session", "sparql_store"],
+                        help="only this case (the default runs the store comparison)")
     args = parser.parse_args(argv)
+    if args.case == "long_session":
+        print(json.dumps(long_session_summary(run_long_session(args.quick))), flush=True)
+        return 0
+    if args.case == "sparql_store":
+        print(json.dumps(sparql_summary(run_sparql_store(args.quick))), flush=True)
+        return 0
     if args.quick:
         grid = [(50, 1), (50, 5), (500, 1), (500, 5), (1000, 5)]
     else:
@@ -270,6 +426,31 @@ def main(argv: list[str] | None = None) -> int:
             run_case(store, objects, humans, runs, rows)
     print(json.dumps(summary(rows)), flush=True)
     return 0
+
+
+def long_session_summary(rows: list[dict]) -> dict:
+    """Whether the default (in memory, compacted) keeps the lookups within 2x of the start."""
+    checks = {}
+    for row in rows:
+        if row["strategy"] == "memory":
+            for key in ("lookup", "scan"):
+                ratio = row[f"{key}_max_us"] / row[f"{key}_start_us"]
+                checks[f"{row['workload']}_{key}_max_over_start"] = round(ratio, 2)
+    return {"name": "long_session_summary", **checks,
+            "within_2x": all(v <= 2.0 for v in checks.values())}
+
+
+def sparql_summary(rows: list[dict]) -> dict:
+    """Medians of the sparql store over the embedded one, per case and size."""
+    medians = {(r["name"], r["store"], r["objects"], r["humans"]): r["median_s"] for r in rows}
+    return {
+        "name": "sparql_store_summary",
+        "sparql_over_embedded": {
+            f"{name}@{objects}x{humans}": round(median / medians[(name, "oxigraph", objects,
+                                                                   humans)], 1)
+            for (name, store, objects, humans), median in medians.items() if store == "sparql"
+        },
+    }
 
 
 def summary(rows: list[dict]) -> dict:

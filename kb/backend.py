@@ -92,8 +92,8 @@ class Backend(Protocol):
 def rdflib_quiet() -> Iterator[None]:
     """Silence exactly the DeprecationWarnings rdflib 7.6 raises from its own internals.
 
-    LIBRARIES.md: ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()``
-    warn about rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
+    ``Dataset.query/update``, ``serialize(format="trig")`` and ``contexts()`` warn about
+    rdflib's own use of ``Dataset.default_context``/``contexts``; the caller can do
     nothing about them. Every other warning still reaches the user.
     """
     with warnings.catch_warnings():

@@ -7,6 +7,23 @@ from pathlib import Path
 
 
 @dataclass(frozen=True)
+class CompactionConfig:
+    """When an Oxigraph store frees its deleted quads (`kb.compaction`: Oxigraph never does by
+    itself, so a long session's lookups would slow down).
+
+    Attributes:
+        deletion_ratio: compact once the quads deleted since the last compaction reach this
+            multiple of the live quads: bounds the slowdown of whole-graph scans.
+        deletions_per_subject: ... or once one subject has had this many deleted: bounds the
+            slowdown of the lookup of a subject the perception loop keeps rewriting.
+            ``python benchmarks/bench_kb.py --case long_session`` measures both and their cost.
+    """
+
+    deletion_ratio: float = 1.0
+    deletions_per_subject: int = 1500
+
+
+@dataclass(frozen=True)
 class KBConfig:
     """How a `KnowledgeBase` stores its dataset.
 
@@ -28,10 +45,9 @@ class KBConfig:
         query_endpoint, update_endpoint: the two endpoints given one by one (instead of
             ``url``), for servers laid out otherwise.
         timeout_s: how long the ``"sparql"`` store waits for the server on one request.
-        compact_ratio: an Oxigraph store is compacted (in memory: copied into a fresh store;
-            on disk: ``optimize()``) once the quads deleted since the last compaction reach
-            this multiple of the quads it held then: Oxigraph never frees a deleted quad, so
-            a long session's lookups would slow down (`kb.compaction`). None never compacts.
+        compaction: when an Oxigraph store is compacted (in memory: copied into a fresh
+            store; on disk: ``optimize()``), since Oxigraph never frees a deleted quad; None
+            never compacts.
     """
 
     store: str = "oxigraph"
@@ -40,7 +56,7 @@ class KBConfig:
     query_endpoint: str | None = None
     update_endpoint: str | None = None
     timeout_s: float = 30.0
-    compact_ratio: float | None = 1.0
+    compaction: CompactionConfig | None = CompactionConfig()
 
     def endpoints(self) -> tuple[str, str] | None:
         """The (query, update) endpoints ``url`` or the two fields name; None when neither.

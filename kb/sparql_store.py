@@ -5,8 +5,8 @@ server such as Oxigraph's own (``oxigraph serve --location DIR``, from the ``oxi
 package) or Fuseki. The backend speaks the SPARQL 1.1 Protocol itself over one keep-alive
 HTTP connection per endpoint (``POST application/sparql-query`` with JSON results, ``POST
 application/sparql-update``): the knowledge base already sends query texts and one update per
-write, so nothing of rdflib's SPARQL stores is needed (through those, LIBRARIES.md, a
-``Dataset`` query is scoped to the default graph and misses every named graph).
+write, so nothing of rdflib's SPARQL stores is needed (through those, a ``Dataset`` query is
+scoped to the default graph and misses every named graph).
 
 **Never alone.** Each knowledge base keeps what it mirrors of the store (the names, the
 dynamic graphs it diffs writes against, cached divergences, the provenance counter), which
@@ -90,8 +90,8 @@ def substitute(query: str, binding: Mapping[str, URIRef]) -> str:
 
 
 class _Endpoint:
-    """One SPARQL endpoint: POST requests over a keep-alive connection (0.5 ms a round trip on
-    the loopback, where a new connection per request as urllib opens would cost more)."""
+    """One SPARQL endpoint: POST requests over a keep-alive connection (a new connection per
+    request, as urllib opens, would add a TCP handshake to every query)."""
 
     def __init__(self, url: str, timeout_s: float) -> None:
         parts = urllib.parse.urlsplit(url)
@@ -263,7 +263,7 @@ class SparqlBackend:
     @property
     def dataset(self) -> Dataset:
         """rdflib's view of the server (``SPARQLUpdateStore``, union default graph), built
-        on first use. rdflib's SPARQL stores are limited (LIBRARIES.md): ``GRAPH`` queries and
+        on first use. rdflib's SPARQL stores are limited: ``GRAPH`` queries and
         ``get_graph(IRI)`` work; ``graph(IRI)`` sends CREATE GRAPH, and ``quads()`` sees
         nothing through Oxigraph's server. Prefer `KnowledgeBase.sparql`."""
         if self._rdflib is None:

@@ -215,7 +215,7 @@ class OxigraphBackend:
             ) from None
         self._rdflib_store = OxigraphStore(store=self._store)
         self.dataset = Dataset(store=self._rdflib_store)
-        self._compaction = Compaction(config.compact_ratio, self._size, self._compact)
+        self._compaction = Compaction(config.compaction, self._size, self._compact)
 
     @property
     def compaction(self) -> CompactionStats:
@@ -264,18 +264,19 @@ class OxigraphBackend:
             raise KnowledgeBaseError(f"SPARQL query failed: {one_line(error)}") from None
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
+        remove = list(remove)
         removed = [ox_quad(s, p, o, g) for s, p, o, g in remove]
         added = [ox_quad(s, p, o, g) for s, p, o, g in add]
         if not removed:
             if added:
                 self._store.extend(added)  # one transaction
-            return
-        # One SPARQL update is one transaction: on disk, a crash never leaves half a change.
-        text = "DELETE DATA { " + " ".join(quad_text(q) for q in removed) + " }"
-        if added:
-            text += " ; INSERT DATA { " + " ".join(quad_text(q) for q in added) + " }"
-        self._store.update(text)
-        self._compaction.deleted(len(removed))
+        else:
+            # One SPARQL update is one transaction: on disk, a crash never leaves half a change.
+            text = "DELETE DATA { " + " ".join(quad_text(q) for q in removed) + " }"
+            if added:
+                text += " ; INSERT DATA { " + " ".join(quad_text(q) for q in added) + " }"
+            self._store.update(text)
+        self._compaction.deleted(remove)
 
     def quads(self) -> Iterator[tuple[str, str, str, str]]:
         for quad in self._store:
