@@ -163,7 +163,7 @@ def test_graph_holds_core_alignment_and_domain(flat):
     graph = flat.graph
     assert (BAHIS.Support, RDFS.subClassOf, BAHIS.Furniture) in graph
     knowrob = URIRef("http://knowrob.org/kb/knowrob.owl#isOntopOf")
-    assert (ORO.isOn, OWL.equivalentProperty, knowrob) in graph
+    assert (ORO.isOn, RDFS.subPropertyOf, knowrob) in graph
     assert (URIRef(FLAT + "BROWN_BOOK"), ORO.hasColor, URIRef(FLAT + "brown")) in graph
 
 
