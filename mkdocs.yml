@@ -23,6 +23,8 @@ nav:
       - Scenario format: scenario-format.md
       - Ontology conventions: ontology.md
       - How beliefs are computed: beliefs.md
+      - "Stores: in memory, on disk, shared": stores.md
+      - KnowRob and SOMA: knowrob.md
       - The experiment and report.md: experiment.md
       - Speech in and out: speech.md
   - Reference:
