@@ -66,6 +66,10 @@ REVISION = ox.NamedNode("urn:bahis:store:revision")
 LAST_WRITE = ox.NamedNode("urn:bahis:store:lastWrite")
 
 _RESULTS = "application/sparql-results+json"
+# What a web server that is not a SPARQL endpoint answers with (an error or a home page).
+_WEB_PAGES = ("text/html", "application/xhtml+xml")
+_LAYOUT = ("a SPARQL server's url gives url/query and url/update (Oxigraph's and Fuseki's "
+           "layout); give query_endpoint= and update_endpoint= otherwise")
 _ANY_RESULT = f"{_RESULTS}, application/n-triples;q=0.9, text/turtle;q=0.8"
 _LATERAL_PROBE = "SELECT ?y WHERE { BIND(1 AS ?x) LATERAL { BIND(?x AS ?y) } }"
 # Oxigraph's position of a syntax error ("error at 11:8: ...")
@@ -128,6 +132,12 @@ class _Endpoint:
         try:
             return self._send(self._connect(), payload, headers)
         except (OSError, http.client.HTTPException) as error:
+            if isinstance(error, http.client.BadStatusLine) and not isinstance(
+                error, http.client.RemoteDisconnected
+            ):  # something listens there, but does not speak HTTP
+                raise KnowledgeBaseError(
+                    f"{self.url}: not an HTTP server, it answered {one_line(error, 60)!r}"
+                ) from None
             reason = one_line(error) or type(error).__name__
             raise KnowledgeBaseError(
                 f"{self.url}: cannot reach the SPARQL endpoint: {reason}"
@@ -158,6 +168,14 @@ class _Endpoint:
 
 def _media_type(content_type: str) -> str:
     return content_type.split(";", 1)[0].strip().lower()
+
+
+def _not_sparql(url: str, status: int, content_type: str) -> KnowledgeBaseError:
+    """The one-line error for a server that answers, but not as a SPARQL endpoint does."""
+    answer = _media_type(content_type) or "no content type"
+    return KnowledgeBaseError(
+        f"{url}: not a SPARQL endpoint (HTTP {status}, it answered {answer}): {_LAYOUT}"
+    )
 
 
 class SparqlBackend:
@@ -201,6 +219,8 @@ class SparqlBackend:
         self, query: str, accept: str = _RESULTS, prologue_lines: int = 0
     ) -> tuple[str, bytes]:
         status, content_type, data = self._query.post(query, "application/sparql-query", accept)
+        if _media_type(content_type) in _WEB_PAGES:  # a web server, not a SPARQL one
+            raise _not_sparql(self._query.url, status, content_type)
         if status == 400:  # the SPARQL protocol's answer to a malformed query
             text = one_line(data.decode(errors="replace"))
             if prologue_lines:  # positions in the user's text, not in the preset prefixes
@@ -209,34 +229,37 @@ class SparqlBackend:
                 )
             raise KnowledgeBaseError(f"SPARQL syntax error: {text}")
         if status != 200:
-            self._http_error(self._query.url, status, data)
+            self._http_error(self._query.url, status, content_type, data)
         return content_type, data
 
     def _post_update(self, update: str) -> None:
-        status, _, data = self._update.post(update, "application/sparql-update")
+        status, content_type, data = self._update.post(update, "application/sparql-update")
         if status not in (200, 204):
-            self._http_error(self._update.url, status, data)
+            self._http_error(self._update.url, status, content_type, data)
 
     @staticmethod
-    def _http_error(url: str, status: int, data: bytes) -> None:
-        text = one_line(data.decode(errors="replace")) or http.client.responses.get(status, "")
+    def _http_error(url: str, status: int, content_type: str, data: bytes) -> None:
         if status == 404:
-            raise KnowledgeBaseError(
-                f"{url}: HTTP 404, no SPARQL endpoint there: a server's url gives url/query "
-                "and url/update (Oxigraph's and Fuseki's layout); give query_endpoint= and "
-                "update_endpoint= otherwise"
-            )
+            raise KnowledgeBaseError(f"{url}: HTTP 404, no SPARQL endpoint there: {_LAYOUT}")
+        if _media_type(content_type) in _WEB_PAGES:  # an error page says nothing useful
+            raise _not_sparql(url, status, content_type)
+        text = one_line(data.decode(errors="replace")) or http.client.responses.get(status, "")
         raise KnowledgeBaseError(f"{url}: HTTP {status}: {text}")
 
-    def _solutions(self, query: str) -> ox.QuerySolutions:
-        content_type, data = self._post_query(query)
+    def _results(self, content_type: str, data: bytes) -> ox.QuerySolutions | ox.QueryBoolean:
+        """The JSON results of one of the knowledge base's own queries."""
+        if _media_type(content_type) not in (_RESULTS, "application/json"):
+            raise _not_sparql(self._query.url, 200, content_type)
         try:
             parsed = ox.parse_query_results(data, format=ox.QueryResultsFormat.JSON)
         except (SyntaxError, ValueError) as error:
             raise KnowledgeBaseError(
                 f"{self._query.url}: unreadable SPARQL results ({content_type}): {one_line(error)}"
             ) from None
-        return solutions(parsed)
+        return parsed
+
+    def _solutions(self, query: str) -> ox.QuerySolutions:
+        return solutions(self._results(*self._post_query(query)))
 
     def _supports_lateral(self) -> bool:
         """Whether the server runs LATERAL (Oxigraph, Jena 4.7+): then the divergence query
@@ -355,13 +378,7 @@ class SparqlBackend:
         self._marked = True
 
     def _ask(self, query: str) -> bool:
-        content_type, data = self._post_query(query)
-        try:
-            answer = ox.parse_query_results(data, format=ox.QueryResultsFormat.JSON)
-        except (SyntaxError, ValueError) as error:
-            raise KnowledgeBaseError(
-                f"{self._query.url}: unreadable SPARQL results ({content_type}): {one_line(error)}"
-            ) from None
+        answer = self._results(*self._post_query(query))
         if not isinstance(answer, ox.QueryBoolean):
             raise KnowledgeBaseError(f"{self._query.url}: an ASK query got no boolean answer")
         return bool(answer)

@@ -3,12 +3,16 @@
 
 from __future__ import annotations
 
+import contextlib
+import http.server
 import shutil
 import socket
+import socketserver
 import subprocess
 import sys
 import threading
 import urllib.request
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -92,3 +96,56 @@ def start_oxigraph(location: Path | None = None, attempts: int = 3) -> OxigraphS
         process.kill()
         process.wait()
     pytest.fail(f"oxigraph serve did not start: {first.strip()}")
+
+
+class _WebPage(http.server.BaseHTTPRequestHandler):
+    """A web server that is no SPARQL endpoint: a home page for every GET and POST."""
+
+    def do_POST(self) -> None:
+        self.rfile.read(int(self.headers.get("Content-Length", 0)))
+        body = b"<html><body><h1>Welcome</h1></body></html>"
+        self.send_response(200)
+        self.send_header("Content-Type", "text/html; charset=utf-8")
+        self.send_header("Content-Length", str(len(body)))
+        self.end_headers()
+        self.wfile.write(body)
+
+    do_GET = do_POST
+
+    def log_message(self, format: str, *args: object) -> None:
+        pass  # quiet
+
+
+class _NoPost(_WebPage):
+    """A static file server: POST is not allowed (Python's own answers 501, an HTML page)."""
+
+    def do_POST(self) -> None:
+        self.send_error(501, "Unsupported method ('POST')")
+
+
+class _NotHttp(socketserver.BaseRequestHandler):
+    """Something listening that does not speak HTTP (an SSH daemon's greeting)."""
+
+    def handle(self) -> None:
+        self.request.recv(65536)
+        self.request.sendall(b"SSH-2.0-OpenSSH_9.2\r\n")
+
+
+@contextlib.contextmanager
+def not_sparql_servers() -> Iterator[dict[str, str]]:
+    """Three loopback servers that are not SPARQL endpoints, by kind: ``web_page`` (200 and
+    an HTML page), ``no_post`` (501 and an HTML error page), ``not_http``. Each is listening
+    when this returns (bound and listening before its thread starts)."""
+    servers: dict[str, socketserver.TCPServer] = {
+        "web_page": http.server.ThreadingHTTPServer(("127.0.0.1", 0), _WebPage),
+        "no_post": http.server.ThreadingHTTPServer(("127.0.0.1", 0), _NoPost),
+        "not_http": socketserver.ThreadingTCPServer(("127.0.0.1", 0), _NotHttp),
+    }
+    for server in servers.values():
+        threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield {kind: f"http://127.0.0.1:{s.server_address[1]}" for kind, s in servers.items()}
+    finally:
+        for server in servers.values():
+            server.shutdown()
+            server.server_close()

@@ -141,6 +141,21 @@ def test_unreachable_and_wrong_endpoints_name_the_url(
                                      update_endpoint=f"{sparql_url}/nothing"))
 
 
+@pytest.mark.parametrize(("kind", "expected"), [
+    ("web_page", "/query: not a SPARQL endpoint (HTTP 200, it answered text/html)"),
+    ("no_post", "/query: not a SPARQL endpoint (HTTP 501, it answered text/html)"),
+    ("not_http", "/query: not an HTTP server, it answered 'SSH-2.0-OpenSSH_9.2'"),
+])
+def test_a_server_that_is_not_a_sparql_endpoint_is_named(
+    hand: Domain, not_sparql: dict[str, str], kind: str, expected: str
+) -> None:
+    with pytest.raises(KnowledgeBaseError) as error:
+        KnowledgeBase(hand, sparql(not_sparql[kind]))
+    message = str(error.value)
+    assert message.startswith(not_sparql[kind]) and expected in message
+    assert "\n" not in message and "<html" not in message.lower()
+
+
 def test_a_reader_sees_every_write_of_another_knowledge_base(
     hand: Domain, make_world, sparql_url: str
 ) -> None:

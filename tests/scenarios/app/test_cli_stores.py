@@ -90,3 +90,12 @@ def test_bad_store_options_are_one_line(capsys, argv: tuple[str, ...], expected:
 def test_an_unreachable_server_is_one_line_naming_it(capsys, closed_url: str) -> None:
     code, _, err = run(capsys, "divergence", "flat", "--kb", closed_url)
     assert code == 2 and f"{closed_url}/query: cannot reach" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("kind", ["web_page", "no_post", "not_http"])
+def test_a_server_that_is_not_sparql_is_one_line(
+    capsys, not_sparql: dict[str, str], kind: str
+) -> None:
+    code, out, err = run(capsys, "divergence", "flat", "--kb", not_sparql[kind])
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert f"{not_sparql[kind]}/query: not a" in err and "Traceback" not in err
