@@ -4,10 +4,10 @@ The bundled stores (`STORES`), each running the knowledge base's queries and wri
 that is fast on it:
 
 - ``"memory"``: rdflib's memory store; SPARQL texts are parsed once and kept (rdflib parses
-  slowly, DESIGN.md), writes are plain ``add``/``remove``.
+  slowly), writes are plain ``add``/``remove``.
 - ``"oxigraph"``: Oxigraph through oxrdflib (``Dataset(store=OxigraphStore(...))``), in memory
   or on disk (``KBConfig(path=...)``). Queries go to the Oxigraph store as strings
-  (LIBRARIES.md: a prepared rdflib query on this store silently falls back to rdflib's slow
+  (a prepared rdflib query on this store silently falls back to rdflib's slow
   evaluator), results come back as Oxigraph terms without rdflib's conversion, a write is one
   SPARQL update (one transaction), and the store is compacted as deletions pile up
   (`kb.compaction`).

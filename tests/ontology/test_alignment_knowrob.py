@@ -127,4 +127,6 @@ def test_consistent_with_the_real_soma(scenario: str) -> None:
                if scenario.endswith(".yaml") else scenario]
     run = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, check=False,
                          env={**os.environ, "PYTHONPATH": str(ROOT)})
-    assert run.stdout.strip() == "consistent", run.stderr
+    assert run.stdout.startswith("consistent (") and "none unsatisfiable" in run.stdout, (
+        run.stdout + run.stderr
+    )
