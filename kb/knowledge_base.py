@@ -46,6 +46,7 @@ from kb.names import HUMAN, ROBOT, Individual, Names, local_name
 from kb.provenance import how_name, last_record_query, record_quads, records_query
 from kb.queries import (
     USER_PREFIXES,
+    declared_classes,
     dynamic_graphs,
     graph_facts,
     known_subjects,
@@ -152,7 +153,22 @@ class KnowledgeBase:
             read_into(self._backend, *source)
         elif self._backend.is_empty():
             self._populate()
+        else:
+            self._check_domain()
         self._sync()
+
+    def _check_domain(self) -> None:
+        """A store that holds data must hold this domain's knowledge base: reading another
+        domain's (a flat's store opened with the kitchen) would silently show its facts
+        under names this domain does not have."""
+        own = [c.iri for c in self._domain.classes.values()
+               if str(c.iri).startswith(self._domain.namespace)]
+        if own and not self._backend.select(declared_classes(own)):
+            where = self._config.path or self._config.url or "the store"
+            raise KnowledgeBaseError(
+                f"{where}: holds the knowledge base of another domain, none of the classes of "
+                f"{self._domain.namespace}: open it with its own domain, or use an empty store"
+            )
 
     def _refresh(self) -> None:
         """Rebuilds the mirror when another process wrote the shared store (`kb.sharing`):

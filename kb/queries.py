@@ -109,6 +109,14 @@ def static_types() -> str:
     return f"SELECT ?s ?c WHERE {{ GRAPH {STATIC} {{ ?s {TYPE} ?c }} }}"
 
 
+def declared_classes(classes: Iterable[URIRef]) -> str:
+    """Which of these classes the static graph declares (``owl:Class``)."""
+    return (
+        f"SELECT ?c WHERE {{ {values('c', classes)} "
+        f"GRAPH {STATIC} {{ ?c {TYPE} {iri(OWL.Class)} }} }}"
+    )
+
+
 def static_values(predicates: Iterable[URIRef]) -> str:
     """Every ``(individual, predicate, value)`` of the static graph for these predicates."""
     return f"SELECT ?s ?p ?o WHERE {{ {values('p', predicates)} GRAPH {STATIC} {{ ?s ?p ?o }} }}"

@@ -12,6 +12,8 @@ from rdflib import Dataset
 
 from scenarios.app.cli import main
 
+ROOT = Path(__file__).resolve().parents[3]
+
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
     code = main(list(argv))
@@ -41,6 +43,11 @@ def test_an_on_disk_store_is_kept_between_runs(capsys, tmp_path: Path) -> None:
     assert code == 0 and len(json.loads(out)) > 0  # the provenance came back too
     code, _, err = run(capsys, "chat", "flat", "--kb", location)
     assert code == 2 and "already holds a knowledge base" in err and err.count("\n") == 1
+    # another domain's scenario does not read the flat's knowledge base as its own
+    code, out, err = run(capsys, "facts", str(ROOT / "examples" / "kitchen.yaml"), "--kb",
+                         location)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "holds the knowledge base of another domain" in err
 
 
 @pytest.mark.parametrize("suffix", [".trig", ".nq"])
