@@ -27,7 +27,7 @@ from scenarios.experiment.report import text_summary
 from scenarios.experiment.run import quick_evaluation
 from scenarios.simulation.metrics import study_table
 from scenarios.simulation.runner import compare
-from scenarios.world.situation import Situation, load_scenario
+from scenarios.world.situation import Situation, SituationConfig, load_scenario
 
 LOCATION_RELATIONS = ("isOn", "isIn")
 DEMO_DIALOGUES = 200
@@ -71,7 +71,7 @@ def stage(log: TextIO | None, what: str) -> Iterator[None]:
 
 
 def run_demo(scenario: str = "flat", out: TextIO | None = None,
-             log: TextIO | None = None) -> int:
+             log: TextIO | None = None, config: SituationConfig | None = None) -> int:
     """Play the scenario and print the belief state; returns the exit code.
 
     Args:
@@ -79,11 +79,22 @@ def run_demo(scenario: str = "flat", out: TextIO | None = None,
         out: where the report goes (default stdout).
         log: where the stage lines go (`stage`); None: none. Progress bars of the simulations
             are shown there too when it is a terminal.
+        config: the store of the played world's knowledge base (``bahis demo --kb``: kept
+            there for inspection); the transcripts and simulated dialogues run on their own
+            worlds.
     """
     out = out or sys.stdout
     bars = bool(log is not None and getattr(log, "isatty", lambda: False)())
     with stage(log, f"loading {scenario} and building the world"):
-        situation = Situation(load_scenario(scenario))
+        situation = Situation(load_scenario(scenario), config)
+    try:
+        return _demo(scenario, situation, out, log, bars)
+    finally:
+        situation.kb.close()
+
+
+def _demo(scenario: str, situation: Situation, out: TextIO, log: TextIO | None,
+          bars: bool) -> int:
     _heading(out, f"Scenario {situation.scenario.name!r}: events")
     for event in situation.scenario.events:
         report = situation.apply(event)
