@@ -20,7 +20,9 @@ a `kb.backend.Backend`.
 
 from __future__ import annotations
 
+import contextlib
 import re
+import sys
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from types import MappingProxyType
@@ -59,6 +61,27 @@ from kb.query_check import prefixed, readable_syntax_error
 from kb.sparql_store import SparqlBackend
 
 _PREPARED_CACHE_SIZE = 512
+_PARSER_STACK = 10_000
+"""Python frames rdflib may use on a user's query: its SPARQL grammar takes about thirty per
+level of nesting, so a query within `kb.query_check.QueryLimits.max_depth` needs more than
+Python's default of 1,000."""
+
+
+@contextlib.contextmanager
+def _deep_stack() -> Iterator[None]:
+    """Room for rdflib's recursive parser and evaluator on a user's nested query; a query that
+    still runs out is one line, not a traceback."""
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, _PARSER_STACK))
+    try:
+        yield
+    except RecursionError:
+        raise KnowledgeBaseError(
+            "SPARQL query nested too deeply for the memory store: use the default store "
+            "(oxigraph) or simplify it"
+        ) from None
+    finally:
+        sys.setrecursionlimit(old)
 
 
 def refuse_fields(config: KBConfig, store: str, fields: Iterable[str], hint: str) -> None:
@@ -131,7 +154,8 @@ class MemoryBackend:
         except SyntaxError as error:
             raise KnowledgeBaseError(readable_syntax_error(str(error), query, prefixes)) from None
         try:
-            prepared = self._prepare(query, prefixes)
+            with _deep_stack():
+                prepared = self._prepare(query, prefixes)
         except ParseException as error:
             raise KnowledgeBaseError(f"SPARQL syntax error: {one_line(error)}") from None
 
@@ -143,7 +167,7 @@ class MemoryBackend:
             return str(term)
 
         try:
-            with rdflib_quiet():
+            with rdflib_quiet(), _deep_stack():
                 result = self.dataset.query(prepared)
                 if result.type == "ASK":
                     return bool(result.askAnswer)
