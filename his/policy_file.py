@@ -23,23 +23,21 @@ target, so a crash or a full disk never leaves a half-written policy where a goo
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
-import io
 import json
-import os
-import tempfile
 import zipfile
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TypeVar
+from typing import BinaryIO, TypeVar
 
 import numpy as np
 
 from his.errors import PolicyError
+from his.features import FeatureMap
 from his.learning_config import KTDConfig
+from ontology.files import atomic_write
 
 FORMAT = "bahis-policy"
 FORMAT_VERSION = 1
@@ -47,6 +45,8 @@ FORMAT_VERSION = 1
 
 _ZIP_MAGIC = b"PK\x03\x04"
 _MEMBERS = ("header", "mean", "covariance")
+_HEADER_LIMIT = 1 << 20
+"""The largest header a policy file may declare (bytes); real headers are a few KB."""
 
 Field = TypeVar("Field")
 
@@ -174,50 +174,23 @@ def save_policy(path: Path | str, record: PolicyRecord) -> Path:
     }
     # Key order is kept: the order of the signature's fields is the layout of the features.
     header_bytes = np.frombuffer(json.dumps(header).encode("utf-8"), np.uint8)
-    directory = path.parent if str(path.parent) else Path(".")
     try:
-        descriptor, temporary = tempfile.mkstemp(
-            dir=directory, prefix=f".{path.name}.", suffix=".tmp"
+        atomic_write(
+            path,
+            lambda handle: _write_archive(
+                handle, header=header_bytes, mean=mean, covariance=covariance
+            ),
         )
     except OSError as error:
         raise PolicyFileError(f"{path}: cannot write ({error.strerror or error})") from None
-    try:
-        with os.fdopen(descriptor, "wb") as handle:
-            _write_archive(handle, header=header_bytes, mean=mean, covariance=covariance)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except OSError as error:
-        _remove(temporary)
-        raise PolicyFileError(f"{path}: cannot write ({error.strerror or error})") from None
-    except BaseException:
-        _remove(temporary)
-        raise
-    _sync_directory(directory)
     return path
 
 
 def _write_archive(
-    handle: io.BufferedIOBase, *, header: np.ndarray, mean: np.ndarray, covariance: np.ndarray
+    handle: BinaryIO, *, header: np.ndarray, mean: np.ndarray, covariance: np.ndarray
 ) -> None:
     """The archive itself (a seam the tests use to simulate a crash mid-write)."""
     np.savez(handle, header=header, mean=mean, covariance=covariance)
-
-
-def _remove(temporary: str) -> None:
-    with contextlib.suppress(FileNotFoundError):
-        os.unlink(temporary)
-
-
-def _sync_directory(directory: Path) -> None:
-    """Make the rename durable (POSIX); harmless where directories cannot be opened."""
-    with contextlib.suppress(OSError, AttributeError):
-        descriptor = os.open(directory, os.O_RDONLY)
-        try:
-            os.fsync(descriptor)
-        finally:
-            os.close(descriptor)
 
 
 # -- reading ---------------------------------------------------------------------------------
@@ -249,25 +222,35 @@ def load_policy(
         what = "empty" if not magic else "not an .npz archive"
         raise PolicyFileError(f"{path}: not a bahis policy file ({what})")
     try:
-        with np.load(path, allow_pickle=False) as archive:
-            names = set(archive.files)
-            if "header" not in names:
+        with zipfile.ZipFile(path) as archive:
+            members = {info.filename.removesuffix(".npy"): info for info in archive.infolist()}
+            if "header" not in members:
                 raise PolicyFileError(
                     f"{path}: not a bahis policy file (an .npz archive without a bahis header)"
                 )
-            missing = [m for m in _MEMBERS if m not in names]
+            missing = [m for m in _MEMBERS if m not in members]
             if missing:
                 raise PolicyFileError(f"{path}: corrupt policy file (missing {', '.join(missing)})")
-            header_bytes = archive["header"]
-            mean = archive["mean"]
-            covariance = archive["covariance"]
+            header_bytes = _read_member(path, archive, members["header"], None, np.uint8)
+            header = _parse_header(path, header_bytes)
+            _check_version(path, header)
+            dimension = _declared_dimension(path, header)
+            if expected_signature is not None:
+                check_signature(path, _field(path, header, "summary_signature", dict),
+                                expected_signature)
+            mean = _read_member(path, archive, members["mean"], (dimension,))
+            covariance = _read_member(path, archive, members["covariance"],
+                                      (dimension, dimension))
     except PolicyFileError:
         raise
     except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError) as error:
         raise PolicyFileError(
             f"{path}: truncated or corrupt policy file ({type(error).__name__}: {error})"
         ) from None
-    header = _parse_header(path, header_bytes)
+    return _record_from(path, header, mean, covariance)
+
+
+def _check_version(path: Path, header: Mapping[str, object]) -> None:
     version = header.get("version")
     if not isinstance(version, int) or isinstance(version, bool) or version < 1:
         raise PolicyFileError(f"{path}: corrupt policy file (format version {version!r})")
@@ -276,10 +259,57 @@ def load_policy(
             f"{path}: written by a newer bahis (policy format version {version}, this one reads "
             f"up to {FORMAT_VERSION}); upgrade bahis"
         )
-    record = _record_from(path, header, mean, covariance)
-    if expected_signature is not None:
-        check_signature(path, record.signature, expected_signature)
-    return record
+
+
+def _declared_dimension(path: Path, header: Mapping[str, object]) -> int:
+    """The weights' dimension the header declares, checked against the feature map its
+    summary space and learning config give (before any weight is read, so a crafted header
+    cannot make the reader allocate more than the summary space needs)."""
+    dimension = _field(path, header, "dimension", int)
+    signature = _field(path, header, "summary_signature", dict)
+    try:
+        config = KTDConfig.from_dict(_field(path, header, "config", dict))
+        expected = FeatureMap.from_signature(signature, config).dimension
+    except (PolicyError, TypeError, ValueError, KeyError, AttributeError) as error:
+        raise PolicyFileError(f"{path}: corrupt policy file (summary space: {error})") from None
+    if isinstance(dimension, bool) or dimension != expected:
+        raise PolicyFileError(
+            f"{path}: corrupt policy file (header declares {dimension!r} weights, its summary "
+            f"space has {expected})"
+        )
+    return dimension
+
+
+def _read_member(
+    path: Path,
+    archive: zipfile.ZipFile,
+    info: zipfile.ZipInfo,
+    shape: tuple[int, ...] | None,
+    dtype: type[np.generic] = np.float64,
+) -> np.ndarray:
+    """One array of the archive, its declared shape and type checked before it is read
+    (``shape`` None: any 1-d array of at most the header limit)."""
+    name = info.filename.removesuffix(".npy")
+    with archive.open(info) as member:
+        version = np.lib.format.read_magic(member)
+        if version == (1, 0):
+            declared, fortran, kind = np.lib.format.read_array_header_1_0(member)
+        elif version == (2, 0):
+            declared, fortran, kind = np.lib.format.read_array_header_2_0(member)
+        else:
+            raise PolicyFileError(f"{path}: corrupt policy file ({name}: .npy version {version})")
+    wanted = np.dtype(dtype).newbyteorder("<") if np.dtype(dtype).itemsize > 1 else np.dtype(dtype)
+    size = int(np.prod(declared, dtype=np.int64)) * kind.itemsize if declared else kind.itemsize
+    fits = len(declared) == 1 and size <= _HEADER_LIMIT if shape is None else declared == shape
+    if kind != wanted or fortran or not fits or size > info.file_size:
+        expected = f"{shape}" if shape is not None else f"at most {_HEADER_LIMIT} bytes"
+        raise PolicyFileError(
+            f"{path}: corrupt policy file ({name} declared as {kind.str} {declared}, expected "
+            f"{wanted.str} {expected})"
+        )
+    with archive.open(info) as member:
+        array: np.ndarray = np.lib.format.read_array(member, allow_pickle=False)
+    return array
 
 
 def _parse_header(path: Path, header_bytes: np.ndarray) -> dict[str, object]:

@@ -2,19 +2,19 @@
 
 An export is atomic: the dataset is written to a temporary file in the target's directory and
 moved over the target with `os.replace`, so a crash or a full disk never leaves half a file
-where a good one was. A corrupt file on import is a one-line `KnowledgeBaseError` naming it.
+where a good one was (`ontology.files`: the usual permissions, and a killed writer's temporary
+file removed by the next export to the same target). A corrupt file on import is a one-line
+`KnowledgeBaseError` naming it.
 """
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.stores import FORMATS, Backend
+from ontology.files import atomic_target
 
 _SUFFIXES = {".trig": "trig", ".nq": "nquads", ".nquads": "nquads"}
 
@@ -39,16 +39,11 @@ def write_atomically(backend: Backend, path: Path, fmt: str, prefixes: Mapping[s
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise KnowledgeBaseError(f"{path}: directory {directory} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    os.close(fd)
     try:
-        backend.dump(Path(tmp), fmt, prefixes)
-        os.replace(tmp, path)
+        with atomic_target(path) as temporary:
+            backend.dump(temporary, fmt, prefixes)
     except OSError as error:
         raise KnowledgeBaseError(f"{path}: cannot write the dataset: {error.strerror}") from None
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
 
 
 def read_into(backend: Backend, path: Path, fmt: str) -> None:

@@ -114,6 +114,9 @@ class KnowledgeBase:
         self._mirror = GraphMirror()
         self._subscribers: list[Callable[[BeliefChange], None]] = []
         self._seq = 0
+        # belief records written since the oldest `provenance_mark` (None: no mark yet)
+        self._journal: list[tuple[int, list[Quad]]] | None = None
+        self._journal_start = 0
         self._declarations = 0
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
@@ -153,6 +156,7 @@ class KnowledgeBase:
         self._repair_digests()
         records = self._backend.select(last_record_query())
         self._seq = max((record_seq(r or "") for (r,) in records), default=0)
+        self._journal = None
         self._match_cache.clear()
         self._categories.clear()
         self._divergence_cache.clear()
@@ -479,7 +483,10 @@ class KnowledgeBase:
         if how is not None:
             for subject, name in zip(diff.changed, changed, strict=True):
                 self._seq += 1
-                records += record_quads(self._seq, agent.iri, subject, how, step, cause)
+                quads = record_quads(self._seq, agent.iri, subject, how, step, cause)
+                if self._journal is not None:
+                    self._journal.append((self._seq, quads))
+                records += quads
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
         self._backend.apply(diff.removed, diff.added + records)
         self._mirror.commit(diff)
@@ -779,6 +786,44 @@ class KnowledgeBase:
                 )
                 for _, _, s, how, step, cause in records
             ]
+
+    def provenance_mark(self) -> int:
+        """A point in the belief history to come back to with `rewind_provenance`: the
+        number of records written so far.
+
+        From the first mark on, the knowledge base remembers the records it writes until a
+        rewind forgets them (a simulator that resets its world between dialogues rewinds
+        after each, so the provenance graph does not grow with the number of dialogues).
+        """
+        with self._lock:
+            if self._journal is None:
+                self._journal = []
+                self._journal_start = self._seq
+            return self._seq
+
+    def rewind_provenance(self, mark: int) -> int:
+        """Removes the belief records written after ``mark`` (from `provenance_mark`), so
+        `provenance` answers as it did then; the beliefs themselves are not touched. Returns
+        how many records were removed.
+
+        Raises:
+            KnowledgeBaseError: ``mark`` is not a mark of this knowledge base.
+        """
+        with self._lock:
+            journal = self._journal
+            if journal is None or isinstance(mark, bool) or not isinstance(mark, int) \
+                    or not self._journal_start <= mark <= self._seq:
+                raise KnowledgeBaseError(
+                    f"cannot rewind the provenance to {mark!r}: not a mark of this knowledge "
+                    "base (take one with provenance_mark())"
+                )
+            keep = [entry for entry in journal if entry[0] <= mark]
+            removed = [q for seq, quads in journal if seq > mark for q in quads]
+            if removed:
+                self._backend.apply(removed, ())
+            self._journal = keep
+            self._seq = mark
+            return len(journal) - len(keep)
 
     def sparql(self, query: str) -> list[dict[str, str | None]] | bool:
         """Runs a user's raw SPARQL 1.1 query (SELECT, ASK, CONSTRUCT, DESCRIBE) as it is.

@@ -19,7 +19,7 @@ from __future__ import annotations
 import gc
 import math
 from collections.abc import Callable, Mapping
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass, field, replace
 from multiprocessing import get_context
 from pathlib import Path
@@ -42,6 +42,7 @@ from scenarios.experiment.evaluation import (
 from scenarios.experiment.gym_env import DialogueEnv, DialogueEnvConfig, SimulatedWorld, play
 from scenarios.experiment.training import FrozenPolicy, TrainingResult, train
 from scenarios.format.model import Scenario
+from scenarios.processes import worker_pool
 from scenarios.progress import progress_bar
 from scenarios.simulation.bounds import bound_policy
 from scenarios.simulation.channel import ChannelConfig
@@ -264,9 +265,8 @@ def run_jobs(scenario: str | Path | Scenario, reference: str, config: Evaluation
                     bar.update(_cost(job, config))
         else:
             context = get_context(mp_context)
-            with ProcessPoolExecutor(max_workers=config.workers, mp_context=context,
-                                     initializer=_init_worker,
-                                     initargs=(reference, config, policy_dir)) as pool:
+            with worker_pool(config.workers, context, _init_worker,
+                             (reference, config, policy_dir)) as pool:
                 running: dict[Future, _TrainJob | _TestJob] = {
                     pool.submit(_run_job, job): job for job in pending}
                 while running:

@@ -47,16 +47,19 @@ Example::
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from ontology.files import locked, remove_stale, replace_folder, temporary_path
 from scenarios.experiment.evaluation import EvaluationConfig, EvaluationError, EvaluationResult
 from scenarios.experiment.jobs import assemble, run_jobs
-from scenarios.experiment.report import write_outputs
+from scenarios.experiment.report import JSON, PLOT, REPORT, write_outputs
 from scenarios.format.model import Scenario
+from scenarios.world.situation import load_scenario
 
 
 def evaluate(
@@ -76,13 +79,18 @@ def evaluate(
     Args:
         scenario: a bundled name (``"flat"``), a scenario file, or a loaded `Scenario`.
         seeds, test_dialogues, workers, error_rates: override the config's fields.
-        out_dir: write the report, the JSON and the plots there (created if needed).
+        out_dir: write the report, the JSON, the plots and the policies there, as one set:
+            they are written to a temporary sibling folder that then replaces ``out_dir``
+            as a whole (a killed run leaves the previous set, never a mix). The folder must
+            be new, empty or a previous evaluation's, and is locked while the run writes it.
         config: every other parameter (`EvaluationConfig` defaults when None).
         progress: a tqdm progress bar on stderr (in test dialogues and training dialogues).
         mp_context: ``"spawn"`` (default) or ``"fork"`` for the worker processes.
 
     Raises:
-        EvaluationError: bad parameters.
+        EvaluationError: bad parameters, or an output folder holding other files.
+        BahisError: a bad scenario (loaded here before any worker starts), or another run
+            writing the same output folder.
     """
     config = config or EvaluationConfig()
     changes: dict[str, Any] = {}
@@ -101,14 +109,60 @@ def evaluate(
         model = load_asr_model(config.error_model_file)
         for condition in config.asr_conditions:
             model.condition(condition)
-    out = Path(out_dir) if out_dir is not None else None
-    policy_dir = None
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        if config.save_policies:
-            policy_dir = out / "policies"
-            policy_dir.mkdir(exist_ok=True)
     reference = str(scenario.path) if isinstance(scenario, Scenario) else str(scenario)
+    # loaded here first: a bad scenario is one line in this process, never a broken pool
+    loaded = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if out_dir is None:
+        return _run(loaded, reference, config, None, progress, mp_context)
+    out = Path(out_dir).absolute()
+    check_output_folder(out)
+    with locked(out, "write the results"):
+        remove_stale(out)
+        staging = temporary_path(out)
+        staging.mkdir(parents=True)
+        try:
+            result = _run(loaded, reference, config, staging, progress, mp_context)
+            replace_folder(staging, out)
+        finally:
+            if staging.exists():
+                shutil.rmtree(staging, ignore_errors=True)
+    return result
+
+
+OUTPUTS = frozenset({JSON, PLOT, REPORT, "policies"})
+"""What an evaluation writes in its output folder (the folder is replaced as a whole)."""
+
+
+def check_output_folder(out: Path) -> None:
+    """An output folder must be new, empty or a previous evaluation's: it is replaced as a
+    whole, so anything else in it would be lost.
+
+    Raises:
+        EvaluationError: ``out`` is a file, or holds files an evaluation did not write.
+    """
+    if out.exists() and not out.is_dir():
+        raise EvaluationError(f"--out {out}: not a folder")
+    if Path.cwd().resolve().is_relative_to(out.resolve()):
+        raise EvaluationError(f"--out {out}: the current folder (or one above it) cannot be "
+                              "replaced by the results: choose a new or empty folder")
+    if not out.is_dir():
+        return
+    others = sorted(p.name for p in out.iterdir() if p.name not in OUTPUTS)
+    if others:
+        shown = ", ".join(others[:3]) + (f" and {len(others) - 3} more" if len(others) > 3
+                                          else "")
+        raise EvaluationError(
+            f"--out {out}: holds files an evaluation did not write ({shown}); the results "
+            "replace the folder as a whole: choose a new or empty folder"
+        )
+
+
+def _run(scenario: Scenario, reference: str, config: EvaluationConfig, out: Path | None,
+         progress: bool, mp_context: str) -> EvaluationResult:
+    policy_dir = None
+    if out is not None and config.save_policies:
+        policy_dir = out / "policies"
+        policy_dir.mkdir(exist_ok=True)
     start = time.perf_counter()
     results = run_jobs(scenario, reference, config, policy_dir, progress, mp_context)
     result = assemble(reference, config, results, time.perf_counter() - start)
@@ -140,4 +194,4 @@ def quick_evaluation(scenario: str | Path | Scenario = "flat", seconds_budget: f
                     progress=progress)
 
 
-__all__ = ["evaluate", "quick_config", "quick_evaluation"]
+__all__ = ["OUTPUTS", "check_output_folder", "evaluate", "quick_config", "quick_evaluation"]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
+from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,7 @@ from his.learning_config import KTDConfig
 from his.learnt import LearntPolicy
 from his.summary import SUMMARY_SIGNATURE
 from ontology.errors import BahisError, UnknownNameError
+from ontology.files import locked
 from scenarios.experiment.gym_env import DialogueEnv, DialogueEnvConfig, SimulatedWorld, play
 from scenarios.format.model import Scenario
 from scenarios.progress import progress_bar
@@ -277,6 +279,8 @@ def train(
         dialogues: training dialogues (the study: 60).
         seed: the run's seed (tasks, users, channel, tie-breaks).
         out: save the trained policy there (atomically, `his.policy_file`); None: not saved.
+            The file is locked from the start of the run: another run writing it fails at
+            once (`ontology.files.FileLockedError`).
         user_profiles: the training users, in turn (the study's two experts by default).
         fb_schedule: dialogue index -> whether it is a false-belief one;
             `FBSchedule.study(policy_name)` by default.
@@ -301,47 +305,49 @@ def train(
     wanted = sorted({int(c) for c in checkpoints})
     if any(c < 0 or c > dialogues for c in wanted):
         raise TrainingError(f"checkpoints must lie in [0, {dialogues}], got {list(checkpoints)}")
-    aware = key == "ba-learnt"
-    schedule = fb_schedule or FBSchedule.study(key)
-    if policy is None:
-        policy = LearntPolicy(belief_aware=aware, config=config or experiment_ktd_config(),
-                              training=True)
-    elif policy.belief_aware != aware:
-        raise TrainingError(f"train: a {policy.name!r} policy cannot be trained as {key!r}")
-    policy.training = True
-    env = training_env(scenario, aware, user_profiles, world, simulation)
-    snapshots: dict[int, np.ndarray] = {}
-    if 0 in wanted:
-        snapshots[0] = np.array(policy.ktd.mean)
-    outcomes: list[Outcome] = []
-    fb: list[bool] = []
-    bar = progress_bar(dialogues, f"train {key} (seed {seed})", progress)
-    start = time.perf_counter()
-    try:
-        for index in range(dialogues):
-            kind = bool(schedule(index))
-            outcome = play(env, policy, seed=seed, index=index, fb=kind)
-            outcomes.append(outcome)
-            fb.append(kind)
-            if index + 1 in wanted:
-                snapshots[index + 1] = np.array(policy.ktd.mean)
-            if on_dialogue is not None:
-                on_dialogue(index + 1, policy)
-            bar.update(1)
-            if len(outcomes) % 5 == 0 or index + 1 == dialogues:
-                window = [o.reward for o in outcomes[-10:]]
-                bar.set_postfix(reward=f"{np.mean(window):.1f}", refresh=False)
-    finally:
-        bar.close()
-        env.close()
-    elapsed = time.perf_counter() - start
-    path = None
-    if out is not None:
-        path = Path(out)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path = policy.save(path)
-    return TrainingResult(key, seed, tuple(outcomes), tuple(fb), elapsed, dict(policy.stats),
-                          path, snapshots, policy)
+    # the target is locked for the whole run: a second run writing it fails at once
+    with locked(Path(out), "train into another file") if out is not None else nullcontext():
+        aware = key == "ba-learnt"
+        schedule = fb_schedule or FBSchedule.study(key)
+        if policy is None:
+            policy = LearntPolicy(belief_aware=aware, config=config or experiment_ktd_config(),
+                                  training=True)
+        elif policy.belief_aware != aware:
+            raise TrainingError(f"train: a {policy.name!r} policy cannot be trained as {key!r}")
+        policy.training = True
+        env = training_env(scenario, aware, user_profiles, world, simulation)
+        snapshots: dict[int, np.ndarray] = {}
+        if 0 in wanted:
+            snapshots[0] = np.array(policy.ktd.mean)
+        outcomes: list[Outcome] = []
+        fb: list[bool] = []
+        bar = progress_bar(dialogues, f"train {key} (seed {seed})", progress)
+        start = time.perf_counter()
+        try:
+            for index in range(dialogues):
+                kind = bool(schedule(index))
+                outcome = play(env, policy, seed=seed, index=index, fb=kind)
+                outcomes.append(outcome)
+                fb.append(kind)
+                if index + 1 in wanted:
+                    snapshots[index + 1] = np.array(policy.ktd.mean)
+                if on_dialogue is not None:
+                    on_dialogue(index + 1, policy)
+                bar.update(1)
+                if len(outcomes) % 5 == 0 or index + 1 == dialogues:
+                    window = [o.reward for o in outcomes[-10:]]
+                    bar.set_postfix(reward=f"{np.mean(window):.1f}", refresh=False)
+        finally:
+            bar.close()
+            env.close()
+        elapsed = time.perf_counter() - start
+        path = None
+        if out is not None:
+            path = Path(out)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path = policy.save(path)
+        return TrainingResult(key, seed, tuple(outcomes), tuple(fb), elapsed, dict(policy.stats),
+                              path, snapshots, policy)
 
 
 def greedy_copy(policy: LearntPolicy, mean: np.ndarray | None = None) -> LearntPolicy:

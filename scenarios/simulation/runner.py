@@ -17,7 +17,8 @@ Parallelism: dialogues are split into chunks run by worker processes
 (`concurrent.futures.ProcessPoolExecutor`, ``spawn`` by default, ``fork`` optional); each worker
 loads the scenario, plays its event script and builds its managers once, then only resets.
 
-Logs: with ``log_path`` one JSON line per dialogue, in index order: the task, the profile, and
+Logs: with ``log_path`` one JSON line per dialogue, in index order, written as the run goes
+(a killed run keeps the dialogues it logged): the task, the profile, and
 every turn's system act, text, summary action and summary state, the user's meant act, words,
 gesture and the N-best list the manager received, then the execution and the outcome.
 `replay` re-runs logged dialogues through a fresh manager and checks it answers the same.
@@ -30,9 +31,10 @@ import json
 import math
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, wait
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from itertools import islice
 from multiprocessing import get_context
 from multiprocessing.context import BaseContext
 from pathlib import Path
@@ -50,6 +52,7 @@ from his.policy import Policy, make_policy
 from his.taskmodel import TaskModel
 from ontology.errors import BahisError
 from scenarios.format.model import Scenario
+from scenarios.processes import worker_pool
 from scenarios.progress import progress_bar
 from scenarios.simulation.asr_model import load_asr_model
 from scenarios.simulation.bounds import begin_dialogue, bound_policy
@@ -482,7 +485,7 @@ def run_simulation(
         seed: the run's seed.
         workers: worker processes (1: in this process).
         policy_factory: a picklable callable returning the `Policy` (learnt policies).
-        log_path: write one JSON line per dialogue there.
+        log_path: write one JSON line per dialogue there, as the dialogues finish.
         progress: a tqdm progress bar on stderr.
         config: the rest of the configuration (its fb_ratio/error_rate are replaced by the
             arguments).
@@ -490,6 +493,7 @@ def run_simulation(
 
     Raises:
         SimulationError: bad numbers of dialogues or workers, or a bad ratio.
+        BahisError: a bad scenario (loaded here before any worker starts).
     """
     if not isinstance(dialogues, int) or dialogues < 1:
         raise SimulationError(f"dialogues must be a positive integer, got {dialogues!r}")
@@ -498,24 +502,24 @@ def run_simulation(
     config = replace(config or SimulationConfig(), fb_ratio=fb_ratio, error_rate=error_rate)
     if config.channel.error_model == "asr":  # a bad file is one line here, not in a worker
         load_asr_model(config.channel.error_model_file).condition(config.channel.asr_condition)
-    spec = RunnerSpec(_scenario_ref(scenario) if workers > 1 else scenario, policy_name,
+    loaded = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    # loaded here first: a bad scenario is one line in this process, never a broken pool
+    spec = RunnerSpec(_scenario_ref(scenario) if workers > 1 else loaded, policy_name,
                       config, seed, policy_factory, log=log_path is not None)
     start = time.perf_counter()
+    collector = _Collector(log_path)
     bar = progress_bar(dialogues, f"simulate {policy_name}", progress, delay=1.0)
     try:
         if workers == 1:
-            results = _run_here(spec, dialogues, bar.update)
+            _run_here(spec, dialogues, collector, bar.update)
         else:
-            results = _run_in_pool(spec, dialogues, workers, get_context(mp_context), bar.update)
+            _run_in_pool(spec, dialogues, workers, get_context(mp_context), collector,
+                         bar.update)
     finally:
         bar.close()
+        collector.close()
     elapsed = time.perf_counter() - start
-    results.sort(key=lambda r: r[0].index)
-    if log_path is not None:
-        with Path(log_path).open("w", encoding="utf-8") as out:
-            for _, entry in results:
-                out.write(json.dumps(entry, ensure_ascii=False) + "\n")
-    outcomes = [o for o, _ in results]
+    outcomes = collector.outcomes()
     return SimulationResult(policy_name, outcomes, summarise(outcomes, seed=seed), config, seed,
                             elapsed, workers)
 
@@ -523,27 +527,67 @@ def run_simulation(
 Results = list[tuple[Outcome, dict[str, object] | None]]
 
 
-def _run_here(spec: RunnerSpec, dialogues: int, done: Callable[[int], object]) -> Results:
+class _Collector:
+    """What the parent keeps of a run as the dialogues come in: the outcomes (a few hundred
+    bytes each), and the log, streamed to its file in index order as soon as the dialogues
+    before are in (a killed run keeps what it logged; nothing else is held until the end)."""
+
+    def __init__(self, log_path: str | Path | None) -> None:
+        self._outcomes: list[Outcome] = []
+        self._waiting: dict[int, dict[str, object] | None] = {}
+        self._next = 0
+        self._log = Path(log_path).open("w", encoding="utf-8") if log_path is not None \
+            else None
+
+    def add(self, results: Results) -> None:
+        """Take in some finished dialogues (any order)."""
+        for outcome, entry in results:
+            self._outcomes.append(outcome)
+            if self._log is not None:
+                self._waiting[outcome.index] = entry
+        if self._log is None:
+            return
+        lines = []
+        while self._next in self._waiting:
+            lines.append(json.dumps(self._waiting.pop(self._next), ensure_ascii=False) + "\n")
+            self._next += 1
+        if lines:
+            self._log.write("".join(lines))
+            self._log.flush()
+
+    def outcomes(self) -> list[Outcome]:
+        """Every outcome so far, by index."""
+        return sorted(self._outcomes, key=lambda o: o.index)
+
+    def close(self) -> None:
+        if self._log is not None:
+            self._log.close()
+            self._log = None
+
+
+def _run_here(spec: RunnerSpec, dialogues: int, collector: _Collector,
+              done: Callable[[int], object]) -> None:
     runner = DialogueRunner(spec)
-    results: Results = []
     with long_lived_heap():
         for index in range(dialogues):
-            results.append(runner.run(index))
+            collector.add([runner.run(index)])
             done(1)
-    return results
 
 
 def _run_in_pool(spec: RunnerSpec, dialogues: int, workers: int, context: BaseContext,
-                 done: Callable[[int], object]) -> Results:
-    results: Results = []
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                             initializer=_init_worker, initargs=(spec,)) as pool:
-        futures = [pool.submit(_run_chunk, chunk) for chunk in _chunks(dialogues, workers)]
-        for future in as_completed(futures):
-            chunk = future.result()
-            results += chunk
-            done(len(chunk))
-    return results
+                 collector: _Collector, done: Callable[[int], object]) -> None:
+    """The chunks on a pool, at most two per worker in flight: finished chunks go to the
+    collector at once, so the parent holds neither every future nor every result."""
+    chunks = iter(_chunks(dialogues, workers))
+    with worker_pool(workers, context, _init_worker, (spec,)) as pool:
+        running = {pool.submit(_run_chunk, chunk) for chunk in islice(chunks, 2 * workers)}
+        while running:
+            finished, running = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                chunk = future.result()
+                collector.add(chunk)
+                done(len(chunk))
+                running |= {pool.submit(_run_chunk, c) for c in islice(chunks, 1)}
 
 
 def compare(scenario: str | Path | Scenario, policies: Sequence[str] = ("hdc", "ba-hdc"),

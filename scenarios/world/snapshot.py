@@ -11,8 +11,10 @@ millisecond, and a run's numbers do not depend on which worker ran which dialogu
   snapshot and the changed subjects rewritten (`kb.update_robot`); every human subject changed
   since the snapshot (tracked through `kb.subscribe`) gets its snapshot facts back
   (`kb.inject`, cause "simulation: reset"), or its withdrawal markers (`kb.withdraw`), or
-  nothing (an empty update) when she held no belief. Provenance keeps the history (reset
-  records included), which only the provenance graph sees.
+  nothing (an empty update) when she held no belief. The provenance graph is rewound to the
+  snapshot (`kb.rewind_provenance`): the records a dialogue and its reset wrote are forgotten,
+  so the provenance of an object after thousands of dialogues is what it was after the first
+  and a long run's memory stays flat.
 - **Geometric reasoner**, through its public API: `GeometricReasoner.snapshot` once, and
   `GeometricReasoner.restore` at each reset. The reasoner puts back everything its future
   behaviour depends on (true poses, agents, every human's believed world, what it last wrote to
@@ -68,6 +70,7 @@ class WorldSnapshot:
             self.withdrawn[human] = {s: kb.withdrawn_relations(human, s)
                                      for s in sorted(kb.known_subjects(human) - set(facts))}
         self.reasoner = situation.reasoner.snapshot()
+        self.provenance = kb.provenance_mark()
         self._touched: set[tuple[str, str]] = set()
         self._unsubscribe: Callable[[], None] | None = kb.subscribe(self._note)
 
@@ -106,6 +109,7 @@ class WorldSnapshot:
         self._touched.clear()
         self.situation.reasoner.restore(self.reasoner)
         self.situation.step = self.step
+        kb.rewind_provenance(self.provenance)
 
     def _placeholders(self, subject: str, relations: list[str]) -> list[tuple[str, str]]:
         """One fact per withdrawn relation, to be withdrawn again (the markers are what

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
+import subprocess
+import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -160,7 +164,72 @@ def test_a_newer_format_version_is_refused(saved: Path) -> None:
 
 def test_a_header_that_lies_about_the_weights_is_corrupt(saved: Path) -> None:
     rewrite_header(saved, dimension=3)
-    assert "corrupt policy file (weights of shape" in error_of(saved)
+    assert "corrupt policy file (header declares 3 weights, its summary space has" \
+        in error_of(saved)
+
+
+def npy_header(shape: tuple[int, ...]) -> bytes:
+    """The .npy header of a float64 array of ``shape`` (the data itself left out)."""
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(
+        buffer, {"descr": "<f8", "fortran_order": False, "shape": shape})
+    return buffer.getvalue()
+
+
+def test_a_crafted_archive_asking_for_gigabytes_is_refused_before_allocating(
+    saved: Path, tmp_path: Path
+) -> None:
+    """A 7 MB archive whose weights declare 29,000² float64 (6.7 GiB): refused from the
+    declared shapes, without allocating them (a MemoryError or a swap storm otherwise)."""
+    with np.load(saved, allow_pickle=False) as archive:
+        header = json.loads(archive["header"].tobytes())
+    bomb = tmp_path / "bomb.npz"
+    n, honest = 29_000, header["dimension"]
+    messages = []
+    for dimension in (n, honest):  # a lying header, then an honest one with a lying member
+        header["dimension"] = dimension
+        with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("header.npy", npy_bytes(
+                np.frombuffer(json.dumps(header).encode(), np.uint8)))
+            archive.writestr("mean.npy", npy_bytes(np.zeros(dimension)))
+            archive.writestr("covariance.npy", npy_header((n, n)) + bytes(7 << 20))
+        assert bomb.stat().st_size < 8 << 20
+        messages.append(error_of(bomb))
+    assert f"corrupt policy file (header declares {n} weights, its summary space has " \
+        f"{honest})" in messages[0]
+    assert f"corrupt policy file (covariance declared as <f8 ({n}, {n}), expected <f8 " \
+        f"({honest}, {honest}))" in messages[1]
+
+
+def npy_bytes(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
+
+
+def test_a_saved_policy_gets_the_usual_permissions(trained: LearntPolicy, tmp_path: Path) -> None:
+    old = os.umask(0o022)
+    try:
+        path = trained.save(tmp_path / "p.npz")
+        os.umask(0o027)
+        other = trained.save(tmp_path / "q.npz")
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644
+    assert other.stat().st_mode & 0o777 == 0o640
+
+
+def test_a_killed_writers_temporary_file_is_removed_by_the_next_save(
+    trained: LearntPolicy, saved: Path
+) -> None:
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    stale = saved.parent / f".{saved.name}.{dead}-0badc0de.tmp"
+    stale.write_bytes(b"PK\x03\x04 half a zip")
+    live = saved.parent / f".{saved.name}.{os.getpid()}-0badc0de.tmp"  # a writer still at it
+    live.write_bytes(b"PK")
+    trained.save(saved)
+    assert sorted(os.listdir(saved.parent)) == sorted([saved.name, live.name])
 
 
 def test_another_summary_space_is_refused_with_both_named(tmp_path: Path) -> None:

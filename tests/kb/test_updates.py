@@ -78,6 +78,23 @@ def test_provenance_records_every_change_oldest_first(world: KnowledgeBase) -> N
     assert world.provenance("BOB") == []
 
 
+def test_rewinding_the_provenance_forgets_later_records_only(world: KnowledgeBase) -> None:
+    world.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=1, cause="saw")
+    mark = world.provenance_mark()
+    before, quads = world.provenance("ALICE"), world.quads()
+    for step in range(2, 40):  # a long run: every reset adds records
+        world.tell("ALICE", {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=step)
+        world.inject("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=step)
+        assert world.rewind_provenance(mark) == 2
+    assert world.provenance("ALICE") == before
+    assert world.quads() == quads  # the beliefs are as they were too
+    world.perceive("BOB", {"RED_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=50, cause="after")
+    assert [r.step for r in world.provenance("BOB")] == [50]  # numbering goes on from the mark
+    assert world.rewind_provenance(mark) == 1 and world.provenance("BOB") == []
+    with pytest.raises(KnowledgeBaseError, match="not a mark of this knowledge base"):
+        world.rewind_provenance(mark - 1)  # before the first mark: never remembered
+
+
 def test_an_unchanged_belief_records_nothing(world: KnowledgeBase) -> None:
     facts = {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}
     assert world.perceive("ALICE", facts, step=1) == ["BROWN_BOOK"]

@@ -172,3 +172,35 @@ def test_validate_accepts_the_bundled_files(capsys):
     assert run(capsys, "validate", str(FLAT_YAML))[0] == 0
     onto = Path(__file__).resolve().parents[3] / "ontology" / "data" / "flat.ttl"
     assert run(capsys, "validate", str(onto))[0] == 0
+
+
+PARENT_FIRST_INPUTS = {  # a scenario that fails to load: (how to make it, expected in message)
+    "missing file": (None, "no such scenario file"),
+    "YAML error": (("rooms:\n", "rooms: [\n"), "yaml"),
+    "unknown id": (("on: BEDSIDE_TABLE}", "on: BEDSIDE_TABEL}"), "did you mean BEDSIDE_TABLE"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(PARENT_FIRST_INPUTS))
+@pytest.mark.parametrize("command", [
+    ["simulate", "--policy", "hdc", "--dialogues", "4"],
+    ["evaluate", "--seeds", "1", "--test-dialogues", "6", "--curve-dialogues", "60"],
+])
+def test_a_bad_scenario_is_the_same_one_line_with_any_worker_count(capsys, tmp_path: Path,
+                                                                  case, command):
+    """Loaded in the parent first: never a worker's traceback ending in BrokenProcessPool."""
+    change, needle = PARENT_FIRST_INPUTS[case]
+    path = tmp_path / "scenario.yaml"
+    if change is not None:
+        text = FLAT_YAML.read_text(encoding="utf-8")
+        assert change[0] in text
+        path.write_text(text.replace(*change, 1), encoding="utf-8")
+    errors = []
+    for workers in ("1", "2"):
+        code, out, err = run(capsys, command[0], str(path), *command[1:], "--workers", workers,
+                             "--json")
+        assert code == 2 and out == ""
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+        assert str(path) in err and needle.lower() in err.lower()
+        errors.append(err)
+    assert errors[0] == errors[1]
