@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -93,6 +94,15 @@ def test_export_is_atomic(world: KnowledgeBase, tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["dataset.trig"]  # no temporary left
     with pytest.raises(KnowledgeBaseError, match="does not exist"):
         world.export(tmp_path / "missing" / "dataset.trig")
+
+
+def test_an_export_gets_the_usual_permissions(world: KnowledgeBase, tmp_path: Path) -> None:
+    old = os.umask(0o022)
+    try:
+        world.export(tmp_path / "dataset.trig")
+    finally:
+        os.umask(old)
+    assert (tmp_path / "dataset.trig").stat().st_mode & 0o777 == 0o644  # not mkstemp's 0600
 
 
 @pytest.mark.parametrize(
