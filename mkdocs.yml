@@ -25,6 +25,7 @@ nav:
       - How beliefs are computed: beliefs.md
       - The experiment and report.md: experiment.md
       - Speech in and out: speech.md
+      - Long runs and faults: operations.md
   - Reference:
       - Command line: cli.md
       - Python API:

@@ -73,6 +73,9 @@ from ontology.vocabulary import (
 )
 
 _MATCH_CACHE_SIZE = 1024
+_COMPACT_AFTER = 20_000
+"""Quads removed (since the last compaction) after which `rewind_provenance` compacts the
+store (`kb.stores.Backend.compact`): a copy of the live quads every few hundred dialogues."""
 
 
 class KnowledgeBase:
@@ -117,6 +120,7 @@ class KnowledgeBase:
         # belief records written since the oldest `provenance_mark` (None: no mark yet)
         self._journal: list[tuple[int, list[Quad]]] | None = None
         self._journal_start = 0
+        self._churn = 0  # quads removed since the store was last compacted
         self._declarations = 0
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
@@ -489,6 +493,7 @@ class KnowledgeBase:
                 records += quads
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
         self._backend.apply(diff.removed, diff.added + records)
+        self._churn += len(diff.removed)
         self._mirror.commit(diff)
         if graph == GRAPH_ROBOT:
             self._divergence_view.touch_all(diff.changed)
@@ -804,7 +809,8 @@ class KnowledgeBase:
     def rewind_provenance(self, mark: int) -> int:
         """Removes the belief records written after ``mark`` (from `provenance_mark`), so
         `provenance` answers as it did then; the beliefs themselves are not touched. Returns
-        how many records were removed.
+        how many records were removed. Now and then (after many removals) it also compacts
+        the store, whose in-memory Oxigraph version would otherwise keep every removed quad.
 
         Raises:
             KnowledgeBaseError: ``mark`` is not a mark of this knowledge base.
@@ -823,6 +829,10 @@ class KnowledgeBase:
                 self._backend.apply(removed, ())
             self._journal = keep
             self._seq = mark
+            self._churn += len(removed)
+            if self._churn > _COMPACT_AFTER:  # a safe point: between two dialogues
+                self._backend.compact()
+                self._churn = 0
             return len(journal) - len(keep)
 
     def sparql(self, query: str) -> list[dict[str, str | None]] | bool:

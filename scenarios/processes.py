@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import pickle
 import signal
 import sys
 import threading
@@ -55,19 +56,23 @@ def exit_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="bahis-parent-watchdog", daemon=True).start()
 
 
-def _initialise(parent: int, initializer: Callable[..., object], initargs: tuple[Any, ...]
-                ) -> None:
+def _initialise(parent: int, payload: bytes) -> None:
     exit_with_parent(parent)
+    initializer, initargs = pickle.loads(payload)  # the heavy imports: after the binding
     initializer(*initargs)
 
 
 def worker_pool(workers: int, context: BaseContext, initializer: Callable[..., object],
                 initargs: tuple[Any, ...]) -> ProcessPoolExecutor:
     """A `ProcessPoolExecutor` of ``workers`` processes, each bound to this process
-    (`exit_with_parent`) before it runs ``initializer(*initargs)``."""
+    (`exit_with_parent`) before it runs ``initializer(*initargs)``.
+
+    The initializer and its arguments travel pickled as bytes, so a starting worker imports
+    them (the whole dialogue stack: seconds on a busy machine) only once it is bound: a parent
+    killed during that time does not leave it behind."""
+    payload = pickle.dumps((initializer, initargs))
     return ProcessPoolExecutor(max_workers=workers, mp_context=context,
-                               initializer=_initialise,
-                               initargs=(os.getpid(), initializer, initargs))
+                               initializer=_initialise, initargs=(os.getpid(), payload))
 
 
 __all__ = ["WATCHDOG_PERIOD_S", "exit_with_parent", "worker_pool"]

@@ -198,3 +198,20 @@ def test_memory_stays_flat_over_many_runs_in_one_process():
         gc.collect()
         rss.append(_resident_mb())
     assert rss[-1] - rss[1] < 4.0, rss
+
+
+def test_the_provenance_after_300_dialogues_is_what_it_was_after_the_first():
+    """The world reset rewinds the provenance graph: a long run neither grows the dataset nor
+    answers `provenance` with every past dialogue's records."""
+    from scenarios.simulation.runner import DialogueRunner, RunnerSpec
+
+    runner = DialogueRunner(RunnerSpec("flat", "oracle", SimulationConfig(fb_ratio=1.0), 3))
+    kb = runner.kb
+    before = len(kb.quads())
+    runner.run(0)
+    first = {(h, s): kb.provenance(h, s) for h in kb.humans for s in ("BROWN_BOOK", "RED_BOOK")}
+    assert len(kb.quads()) == before
+    for index in range(1, 300):
+        runner.run(index)
+    assert {(h, s): kb.provenance(h, s) for h, s in first} == first
+    assert len(kb.quads()) == before
