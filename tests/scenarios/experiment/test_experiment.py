@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -121,3 +122,26 @@ def test_the_measured_speech_channel_is_reported_beside_the_uniform_rates(tiny) 
     assert "| asr snr10 (measured " in (out / "report.md").read_text(encoding="utf-8")
     clean = result.asr["clean"]
     assert [o.task for o in clean["HDC"][0]] == [o.task for o in clean["BA-LEARNT"][0]]
+
+
+def test_the_outputs_are_one_set_with_the_usual_permissions(tiny) -> None:
+    _, out = tiny
+    mask = os.umask(0)
+    os.umask(mask)
+    names = sorted(p.relative_to(out).as_posix() for p in out.rglob("*"))
+    assert names == ["evaluation.json", "learning_curves.png", "report.md"]
+    for path in out.rglob("*"):  # the umask's, not mkstemp's 0600 / mkdtemp's 0700
+        wanted = (0o777 if path.is_dir() else 0o666) & ~mask
+        assert path.stat().st_mode & 0o777 == wanted, path
+    assert not [p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")
+                and p.name.endswith(".tmp")]  # no temporary folder left beside it
+
+
+def test_an_output_folder_holding_other_files_is_refused_before_running(tmp_path) -> None:
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    with pytest.raises(EvaluationError, match=r"holds files an evaluation did not write "
+                                              r"\(notes.txt\)"):
+        evaluate("flat", config=TINY, out_dir=out, progress=False)
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
