@@ -215,3 +215,14 @@ def test_the_provenance_after_300_dialogues_is_what_it_was_after_the_first():
         runner.run(index)
     assert {(h, s): kb.provenance(h, s) for h, s in first} == first
     assert len(kb.quads()) == before
+
+
+def test_compacting_the_store_changes_no_number(monkeypatch):
+    """Long runs compact the in-memory store now and then (`kb.KnowledgeBase.rewind_provenance`):
+    here at every reset, and every dialogue still comes out the same."""
+    import kb.knowledge_base
+
+    normal = run(dialogues=12, workers=1)
+    monkeypatch.setattr(kb.knowledge_base, "_COMPACT_AFTER", -1)
+    compacted = run(dialogues=12, workers=1)
+    assert compacted.outcomes == normal.outcomes
