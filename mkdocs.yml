@@ -28,6 +28,7 @@ nav:
       - The experiment and report.md: experiment.md
       - Sweeps and clusters: cluster.md
       - Speech in and out: speech.md
+      - Long runs and faults: operations.md
   - Reference:
       - Command line: cli.md
       - Python API:

@@ -82,6 +82,9 @@ class Backend(Protocol):
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
         """Removes then adds quads, as one transaction where the store has them."""
 
+    def compact(self) -> None:
+        """Gives back the memory that removed quads still hold, where the store keeps it."""
+
     def quads(self) -> Iterator[tuple[str, str, str, str]]:
         """Every quad as N-Triples strings (Oxigraph's formatting for every store, so plain and
         xsd:string literals compare equal), for comparison and counting."""

@@ -343,6 +343,9 @@ class SparqlBackend:
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
         self._write([ox_quad(*q) for q in remove], [ox_quad(*q) for q in add])
 
+    def compact(self) -> None:
+        """Nothing to do here: the server manages its own storage."""
+
     def _write(self, removed: list[ox.Quad], added: list[ox.Quad]) -> None:
         """One conditional update: the change, and the token replaced, only if the token is
         still the one this backend last saw; then this writer's mark says whether it was.

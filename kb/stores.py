@@ -225,6 +225,9 @@ class MemoryBackend:
     def close(self) -> None:
         self._graphs.clear()
 
+    def compact(self) -> None:
+        """Nothing to do: rdflib's memory store frees removed triples."""
+
 
 def _result_rows(result: Result) -> list[Row]:
     """The rows of an rdflib SELECT result, each cell a string or None (unbound)."""
@@ -233,7 +236,6 @@ def _result_rows(result: Result) -> list[Row]:
         for row in result
         if isinstance(row, ResultRow)
     ]
-
 
 
 class OxigraphBackend:
@@ -342,6 +344,12 @@ class OxigraphBackend:
 
     def is_empty(self) -> bool:
         return len(self._store) == 0
+
+    def compact(self) -> None:
+        """Frees the deleted quads now (`_compact`), at a moment the caller knows to be quiet
+        (a simulator between two dialogues), besides the compactions the bounds of
+        `kb.compaction` trigger."""
+        self._compact()
 
     def close(self) -> None:
         # The directory lock goes with the last reference to the Oxigraph store.

@@ -28,13 +28,14 @@ from __future__ import annotations
 import difflib
 import uuid
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Future
 from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any, Protocol
 
 from ontology.errors import BahisError
+from scenarios.processes import worker_pool
 
 BACKENDS = ("local", "ray")
 """The executors: local worker processes, or a Ray cluster."""
@@ -94,8 +95,8 @@ def executor(backend: Backend, workers: int, initializer: Callable[..., None],
         mp_context: the local pool's start method (``spawn`` or ``fork``).
     """
     if backend.local:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context(mp_context),
-                                 initializer=initializer, initargs=initargs) as pool:
+        # each worker exits with this process (`scenarios.processes.worker_pool`)
+        with worker_pool(workers, get_context(mp_context), initializer, initargs) as pool:
             yield pool
         return
     ray_executor = _RayExecutor(backend.address, workers, initializer, initargs)

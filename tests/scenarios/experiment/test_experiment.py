@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -139,3 +140,26 @@ def test_few_seeds_get_a_recommendation_of_at_least_five(seeds: int, warned: boo
     note = seed_interval_note(seeds)
     assert "Student's t interval over those means" in note
     assert ("at least 5 seeds" in note) is warned
+
+
+def test_the_outputs_are_one_set_with_the_usual_permissions(tiny) -> None:
+    _, out = tiny
+    mask = os.umask(0)
+    os.umask(mask)
+    names = sorted(p.relative_to(out).as_posix() for p in out.rglob("*"))
+    assert names == ["evaluation.json", "learning_curves.png", "report.md"]
+    for path in out.rglob("*"):  # the umask's, not mkstemp's 0600 / mkdtemp's 0700
+        wanted = (0o777 if path.is_dir() else 0o666) & ~mask
+        assert path.stat().st_mode & 0o777 == wanted, path
+    assert not [p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}.")
+                and p.name.endswith(".tmp")]  # no temporary folder left beside it
+
+
+def test_an_output_folder_holding_other_files_is_refused_before_running(tmp_path) -> None:
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    with pytest.raises(EvaluationError, match=r"holds files an evaluation did not write "
+                                              r"\(notes.txt\)"):
+        evaluate("flat", config=TINY, out_dir=out, progress=False)
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
