@@ -11,11 +11,12 @@ readers (dialogue) can share a knowledge base across threads.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
-from rdflib import Dataset, URIRef
+from rdflib import OWL, RDF, Dataset, URIRef
+from rdflib import Literal as RdfLiteral
 
 from kb.catalog import Catalog
 from kb.config import KBConfig
@@ -29,10 +30,7 @@ from kb.divergence import (
 )
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.export import check_format, read_into, write_atomically
-from kb.graphs import (
-    record_seq,
-    super_properties,
-)
+from kb.graphs import record_seq
 from kb.matching import (
     Description,
     MatchSide,
@@ -42,16 +40,20 @@ from kb.matching import (
     views_query,
 )
 from kb.names import HUMAN, ROBOT, Individual, Names, local_name
-from kb.provenance import how_name, last_record_query, record_quads, records_query
+from kb.provenance import how_name, record_quads, records_query
 from kb.queries import (
     USER_PREFIXES,
     dynamic_graphs,
     graph_facts,
+    inference_marks,
     known_subjects,
+    static_terms,
     subject_facts,
     user_prefixes,
 )
-from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
+from kb.records import BeliefChange, BeliefRecord, Fact, How, Inference, Revision
+from kb.rules import Derivations, Plan, Program, RuleEngine, domain_rules
+from kb.rules.index import Triple
 from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
     DIGEST,
@@ -59,6 +61,7 @@ from kb.updates import (
     FactsInput,
     GraphMirror,
     Pair,
+    Diff,
     check_cause,
     check_step,
     resolve_facts,
@@ -66,9 +69,11 @@ from kb.updates import (
     withdrawn,
 )
 from ontology.domain import Domain, Kind, Words
+from ontology.rules.model import Rule
 from ontology.vocabulary import (
     AGENT_GRAPH_PREFIX,
     GRAPH_ROBOT,
+    GRAPH_STATIC,
     agent_graph,
 )
 
@@ -101,11 +106,19 @@ class KnowledgeBase:
     [('perceived', 1)]
     """
 
-    def __init__(self, domain: Domain, config: KBConfig | None = None) -> None:
-        self._open(domain, config or KBConfig(), source=None)
+    def __init__(
+        self, domain: Domain, config: KBConfig | None = None, rules: Sequence[Rule] = ()
+    ) -> None:
+        self._open(domain, config or KBConfig(), source=None, rules=rules)
 
     # ------------------------------------------------------------------ opening, closing
-    def _open(self, domain: Domain, config: KBConfig, source: tuple[Path, str] | None) -> None:
+    def _open(
+        self,
+        domain: Domain,
+        config: KBConfig,
+        source: tuple[Path, str] | None,
+        rules: Sequence[Rule] = (),
+    ) -> None:
         self._domain = domain
         self._config = config
         self._lock = threading.RLock()
@@ -121,12 +134,19 @@ class KnowledgeBase:
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
         self._relation_by_iri = {str(r.iri): r for r in relations}
-        self._supers = {r.iri: super_properties(domain.graph, r) for r in relations}
         self._spatial = frozenset(r.iri for r in relations if r.spatial)
-        self._implied = frozenset(p for r in self._spatial for p in self._supers[r]) - self._spatial
+        self._rules = domain_rules(domain, rules)
+        program = Program(self._rules)
+        # divergence compares every dynamic property: spatial, or derived from one by a rule
+        self._dynamic = program.dynamic(self._spatial)
         # what a digest covers: the facts divergence compares, and the withdrawal markers
-        self._compared = self._spatial | {WITHDRAWN}
-        self._functional = frozenset(r.name for r in relations if r.spatial and r.functional)
+        self._compared = self._dynamic | {WITHDRAWN}
+        self._functional = frozenset(
+            local_name(p) for p in self._dynamic if (p, RDF.type, OWL.FunctionalProperty)
+            in domain.graph
+        )
+        self._assertable = frozenset(r.iri for r in relations) | {WITHDRAWN}
+        self._derivations = Derivations(RuleEngine(program), self._assertable)
         self._prefixes = user_prefixes(domain.namespace)
         try:
             if source is not None:
@@ -135,40 +155,103 @@ class KnowledgeBase:
                         f"{config.path}: cannot import {source[0]} into a store that holds data"
                     )
                 read_into(self._backend, *source)
+                self._sync(static=True)
             elif self._backend.is_empty():
                 self._populate()
-            self._sync()
+                self._sync(static=False)
+            else:
+                self._sync(static=True)
         except BaseException:
             self._backend.close()  # release an on-disk store's lock at once, then re-raise
             raise
 
     def _populate(self) -> None:
-        """Writes the ontology and the individuals it declares into the static graph."""
-        self._backend.apply((), self._catalog.ontology_quads())
+        """Writes the ontology, the individuals it declares and the static graph's closure
+        under the rules into the static graph."""
+        quads = self._catalog.ontology_quads()
+        engine = self._derivations.engine
+        derived = engine.load_static([(s, p, o) for s, p, o, _ in quads])
+        self._backend.apply((), [*quads, *((s, p, o, GRAPH_STATIC) for s, p, o in derived)])
 
-    def _sync(self) -> None:
-        """Rebuilds the registry and the write-side mirror from the store's contents."""
+    def _sync(self, static: bool) -> None:
+        """Rebuilds the registry, the write-side mirror and the closures from the store's
+        contents (``static``: the static closure too, from the store)."""
         self._catalog.sync(self._backend.select)
         self._mirror.load(bound(self._backend.select(dynamic_graphs())))
-        self._repair_digests()
-        records = self._backend.select(last_record_query())
-        self._seq = max((record_seq(r or "") for (r,) in records), default=0)
+        if static:
+            self._load_static()
+        records = self._backend.select(records_query())
+        self._seq = max((record_seq(r[0] or "") for r in records), default=0)
+        steps: dict[tuple[str, str], int] = {}
+        for _, agent, subject, _, step, _ in records:
+            key = (agent or "", subject or "")
+            steps[key] = max(steps.get(key, 0), int(step or 0))
+        self._load_graphs(steps)
         self._match_cache.clear()
         self._categories.clear()
         self._divergence_cache.clear()
         self._divergence_view.reset()
 
-    def _repair_digests(self) -> None:
-        """Writes the digest every subject should have where it is missing or stale.
+    def _load_static(self) -> None:
+        """Restarts the static closure from the static graph; writes what it lacks."""
+        engine = self._derivations.engine
+        rows = self._backend.select(static_terms(sorted(engine.tracked))) if engine.tracked \
+            else []
+        triples: list[Triple] = []
+        for s, p, o, literal, datatype, language in rows:
+            if s is None or p is None or o is None:
+                continue
+            if literal == "true":
+                kind = URIRef(datatype) if datatype and not language else None
+                triples.append((URIRef(s), URIRef(p), RdfLiteral(o, lang=language or None,
+                                                                 datatype=kind)))
+            else:
+                triples.append((URIRef(s), URIRef(p), URIRef(o)))
+        derived = engine.load_static(triples)
+        if derived:
+            self._backend.apply((), [(s, p, o, GRAPH_STATIC) for s, p, o in derived])
 
-        A dataset this knowledge base wrote always has them right (the digest is written with
-        the facts); one written by hand or by another tool may not, and the Oxigraph
-        divergence plan trusts them (`kb.divergence`). One transaction, nothing when all agree.
+    def _agent_graphs(self) -> dict[URIRef, URIRef]:
+        """graph -> agent IRI, for the robot and every human."""
+        found = {GRAPH_ROBOT: e.iri for e in self._names.agents(ROBOT)}
+        found.update({agent_graph(e.name): e.iri for e in self._names.agents(HUMAN)})
+        return found
+
+    def _load_graphs(self, steps: Mapping[tuple[str, str], int]) -> None:
+        """Splits every agent graph into asserted and derived, restarts its closure and writes
+        the digests and derived triples every subject should have where they are missing or
+        stale.
+
+        Derived are the triples of predicates only rules write, and those marked as derived
+        (`kb.rules.derivations`); the rest was asserted. A dataset this knowledge base wrote
+        is already right; one written by hand, by another tool or with other rules may not
+        be, and the Oxigraph divergence plan trusts the digests (`kb.divergence`). One
+        transaction, nothing when all agree.
         """
+        derivations = self._derivations
+        engine = derivations.engine
+        agents = self._agent_graphs()
+        graph_of = {str(iri): graph for graph, iri in agents.items()}
+        marked: set[tuple[URIRef, str, str, str]] = set()
+        for agent, s, p, o in bound(self._backend.select(inference_marks())):
+            graph = graph_of.get(agent)
+            if graph is not None:
+                marked.add((graph, s, p, o))
+        only_derived = engine.tracked - derivations.assertable
         diffs = []
-        for graph in self._mirror.graphs():
-            subjects = self._mirror.subjects(graph)
-            expected = {s: with_digest(pairs, self._compared) for s, pairs in subjects.items()}
+        for graph, agent in agents.items():
+            asserted: dict[URIRef, frozenset[Pair]] = {}
+            for subject, pairs in self._mirror.subjects(graph).items():
+                asserted[subject] = frozenset(
+                    (p, o) for p, o in pairs if p != DIGEST and p not in only_derived
+                    and (graph, str(subject), str(p), str(o)) not in marked
+                )
+            subject_steps = {s: steps.get((str(agent), str(s)), 0) for s in asserted}
+            derivations.load(graph, asserted, subject_steps)
+            subjects = set(self._mirror.subjects(graph)) | set(engine.derived_subjects(graph))
+            expected = {
+                s: with_digest(derivations.stored(graph, s), self._compared) for s in subjects
+            }
             diff = self._mirror.diff(graph, expected)
             if diff.new:
                 diffs.append(diff)
@@ -190,6 +273,7 @@ class KnowledgeBase:
         domain: Domain,
         config: KBConfig | None = None,
         format: str | None = None,  # noqa: A002 - the name of the interface
+        rules: Sequence[Rule] = (),
     ) -> KnowledgeBase:
         """A knowledge base holding a dataset exported by `export` (TriG or N-Quads).
 
@@ -197,13 +281,16 @@ class KnowledgeBase:
             path: the file; its suffix (.trig, .nq) gives the format unless ``format`` does.
             domain: the domain the dataset was made with.
             config: the store to load it into (must be empty).
+            rules: the rules beyond the domain's (a scenario's CONSTRUCT files), as given to
+                the constructor when the dataset was made.
 
         Raises:
             KnowledgeBaseError: the file is missing or corrupt (one line naming the file).
         """
         path = Path(path)
         kb = cls.__new__(cls)
-        kb._open(domain, config or KBConfig(), source=(path, check_format(format, path)))
+        kb._open(domain, config or KBConfig(), source=(path, check_format(format, path)),
+                 rules=rules)
         return kb
 
     def export(self, path: str | Path, format: str | None = None) -> None:  # noqa: A002
@@ -302,7 +389,7 @@ class KnowledgeBase:
         """
         with self._lock:
             entry, quads = self._catalog.declare_individual(name, cls, attributes, labels)
-            self._backend.apply((), quads)
+            self._write_static(quads)
             before = self._names.get(entry.name)
             self._names.add(entry)
             self._declarations += 1
@@ -328,11 +415,45 @@ class KnowledgeBase:
     def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
         with self._lock:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
-            self._backend.apply((), quads)
+            graph = GRAPH_ROBOT if kind == ROBOT else agent_graph(entry.name)
+            if graph not in self._derivations.engine.graphs():
+                self._derivations.load(graph, {}, {})
             self._names.add(entry)
+            self._write_static(quads)
             self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
+
+    def _write_static(self, quads: list[Quad]) -> None:
+        """Writes static quads with what the rules derive from them, in the static graph and
+        in every agent's graph, as one transaction."""
+        triples = [(s, p, o) for s, p, o, _ in quads]
+        derived, plans = self._derivations.add_static(triples, self._agent_graphs())
+        diffs = [self._diff(plan) for plan in plans]
+        removed = [q for d in diffs for q in d.removed] + [q for p in plans for q in p.marks_removed]
+        added = [*quads, *derived, *(q for d in diffs for q in d.added),
+                 *(q for p in plans for q in p.marks_added)]
+        self._backend.apply(removed, added)
+        for plan, diff in zip(plans, diffs, strict=True):
+            self._commit(plan, diff)
+
+    def _diff(self, plan: Plan) -> Diff:
+        """The store diff of a plan: its subjects' stored pairs with their digests."""
+        mirror, compared, graph = self._mirror, self._compared, plan.graph
+        desired = {
+            s: with_digest(pairs, compared, mirror.pairs(graph, s))
+            for s, pairs in plan.stored.items()
+        }
+        return mirror.diff(graph, desired)
+
+    def _commit(self, plan: Plan, diff: Diff) -> None:
+        """Records a plan and its diff once the store has applied them."""
+        self._derivations.commit(plan)
+        self._mirror.commit(diff)
+        if plan.graph == GRAPH_ROBOT:
+            self._divergence_view.touch_all(diff.changed)
+        else:
+            self._divergence_view.touch(plan.graph, diff.changed)
 
     @property
     def robot(self) -> str:
@@ -392,8 +513,8 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
-            desired = resolve_facts(facts, self._names, self._domain, self._supers)
-            changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, 0, "")
+            desired = resolve_facts(facts, self._names, self._domain)
+            changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, step, "")
         return changed
 
     def perceive(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
@@ -434,8 +555,8 @@ class KnowledgeBase:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
             graph = agent_graph(human.name)
-            current = self._mirror.pairs(graph, entry.iri)
-            new = withdrawn(current, self._spatial, self._implied)
+            current = self._derivations.asserted(graph, entry.iri)
+            new = withdrawn(current, self._spatial)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
         self._notify(notes)
         return bool(changed)
@@ -447,7 +568,7 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
-            desired = resolve_facts(facts, self._names, self._domain, self._supers)
+            desired = resolve_facts(facts, self._names, self._domain)
             changed, notes = self._write(human, agent_graph(human.name), desired, how, step, cause)
         self._notify(notes)
         return changed
@@ -461,32 +582,30 @@ class KnowledgeBase:
         step: int,
         cause: str,
     ) -> tuple[list[str], list[BeliefChange]]:
-        """Applies one diff and its provenance records as one store transaction.
+        """Replaces the asserted facts of the listed subjects, maintains what the rules derive
+        from them (`kb.rules`), and applies the diff and its provenance records as one store
+        transaction.
 
         Each subject's digest (`kb.updates.with_digest`) is part of its desired pairs, so it
-        changes exactly when the compared facts do, in the same transaction.
+        changes exactly when the compared facts do, in the same transaction. A subject whose
+        asserted facts do not change costs one comparison and records nothing.
         """
-        mirror, compared = self._mirror, self._compared
-        desired = {
-            s: with_digest(pairs, compared, mirror.pairs(graph, s)) for s, pairs in desired.items()
-        }
-        diff = mirror.diff(graph, desired)
-        if not diff.new:
+        plan = self._derivations.plan(graph, agent.iri, desired, step)
+        if not plan.asserted:
             return [], []
+        diff = self._diff(plan)
         records: list[Quad] = []
         notes: list[BeliefChange] = []
-        changed = [self._names.name_of(str(s)) or "" for s in diff.changed]
+        changed = [self._names.name_of(str(s)) or "" for s in plan.asserted]
         if how is not None:
-            for subject, name in zip(diff.changed, changed, strict=True):
+            for subject, name in zip(plan.asserted, changed, strict=True):
                 self._seq += 1
                 records += record_quads(self._seq, agent.iri, subject, how, step, cause)
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
-        self._backend.apply(diff.removed, diff.added + records)
-        self._mirror.commit(diff)
-        if graph == GRAPH_ROBOT:
-            self._divergence_view.touch_all(diff.changed)
-        else:
-            self._divergence_view.touch(graph, diff.changed)
+        self._backend.apply(
+            diff.removed + plan.marks_removed, diff.added + records + plan.marks_added
+        )
+        self._commit(plan, diff)
         return changed, notes
 
     def subscribe(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
@@ -538,13 +657,7 @@ class KnowledgeBase:
         also stores, unless the domain lists them). Facts are sorted.
         """
         with self._lock:
-            if agent is None:
-                views = []
-                if self._names.agents(ROBOT):
-                    views.append(self._view(None))
-                views += [self._view(h) for h in self.humans]
-            else:
-                views = [self._view(agent)]
+            views = self._views(agent)
             by_graph = {str(graph): entry.name for entry, graph in views}
             result: dict[str, list[Fact]] = {entry.name: [] for entry, _ in views}
             if not views:
@@ -600,7 +713,7 @@ class KnowledgeBase:
         """
         with self._lock:
             _, graph = self._view(agent)
-            rows = bound(self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN])))
+            rows = bound(self._backend.select(known_subjects(graph, sorted(self._compared))))
             return {self._names.name_of(s) for (s,) in rows}
 
     def revision(self, agent: str | None = None) -> Revision:
@@ -706,7 +819,8 @@ class KnowledgeBase:
         return reference_query(spatial, [*spatial, WITHDRAWN], graphs=graphs)
 
     def _spatial_iris(self) -> list[URIRef]:
-        return [r.iri for r in self._domain.spatial_relations]
+        """The properties divergence compares: every dynamic one (`Program.dynamic`)."""
+        return sorted(self._dynamic)
 
     def match(self, description: Description, agent: str | None = None) -> list[str]:
         """Sorted names of the things matching ``description`` in ``agent``'s view.
@@ -763,22 +877,75 @@ class KnowledgeBase:
         return query
 
     def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
-        """Why and when ``agent``'s beliefs (about ``subject``, or all) changed, oldest first."""
+        """Why and when ``agent``'s beliefs (about ``subject``, or all) are what they are.
+
+        First the records of every change of a human's asserted beliefs, oldest first
+        (perceived, told, injected, withdrawn); then one record per fact of a dynamic property
+        or a domain relation the rules currently derive in the agent's graph (restatements
+        such as ``isAt`` are left out: `inferences` has them) (``how="inferred"``, the rule's name in ``rule``, the
+        fact in ``fact``, the premises' time as ``step``, the premises in ``cause``), by
+        subject and fact. The robot has only the latter.
+        """
         with self._lock:
-            human = self._names.resolve(agent, "human", agent=HUMAN)
-            entry = self._names.resolve(subject, "subject") if subject is not None else None
-            rows = self._backend.select(records_query(human.iri, entry.iri if entry else None))
-            records = sorted(rows, key=lambda row: record_seq(row[0] or ""))
-            return [
-                BeliefRecord(
-                    human.name,
-                    self._names.name_of(s) or "",
-                    how_name(how),
-                    int(step or 0),
-                    cause or "",
-                )
-                for _, _, s, how, step, cause in records
-            ]
+            entry, graph = self._view(agent)
+            about = self._names.resolve(subject, "subject") if subject is not None else None
+            found: list[BeliefRecord] = []
+            if entry.agent == HUMAN:
+                rows = self._backend.select(records_query(entry.iri, about.iri if about else None))
+                for _, _, s, how, step, cause in sorted(rows, key=lambda r: record_seq(r[0] or "")):
+                    name = self._names.name_of(s) or ""
+                    found.append(BeliefRecord(entry.name, name, how_name(how), int(step or 0),
+                                              cause or ""))
+            for inference in self._inferences(graph, about.iri if about else None, True):
+                found.append(BeliefRecord(
+                    entry.name, inference.subject, "inferred", inference.step,
+                    inference.premises, rule=inference.rule,
+                    fact=(inference.relation, inference.object),
+                ))
+            return found
+
+    def inferences(self, agent: str | None = None, dynamic: bool = False
+                   ) -> dict[str, list[Inference]]:
+        """The facts the rules derive (and nobody asserted) in one agent's graph, or in every
+        agent's (robot first), sorted.
+
+        Args:
+            agent: an agent's id; None: every agent.
+            dynamic: only facts of dynamic properties (the domain's relations and what rules
+                derive from them, `facts` plus the new ones), not the restatements of them
+                under super-properties and equivalent terms (``isAt``, ``knowrob:``...).
+        """
+        with self._lock:
+            views = self._views(agent)
+            return {entry.name: self._inferences(graph, None, dynamic) for entry, graph in views}
+
+    def _views(self, agent: str | None) -> list[tuple[Individual, URIRef]]:
+        """One agent's view, or every agent's (the robot first)."""
+        if agent is not None:
+            return [self._view(agent)]
+        views = [self._view(None)] if self._names.agents(ROBOT) else []
+        return views + [self._view(h) for h in self.humans]
+
+    def _inferences(self, graph: URIRef, subject: URIRef | None, dynamic: bool
+                    ) -> list[Inference]:
+        """The derived-only facts of a graph (about one subject), optionally only those of
+        dynamic properties and the domain's relations."""
+        name_of = self._names.name_of
+        keep = self._dynamic | self._assertable if dynamic else None
+        found = []
+        for (s, p, o), support in self._derivations.engine.inferences(graph):
+            if (subject is not None and s != subject) or (keep is not None and p not in keep):
+                continue
+            premises = "; ".join(
+                f"{name_of(str(a)) or a} {local_name(str(b))} {name_of(str(c)) or c}"
+                for a, b, c in support.premises
+            )
+            found.append(Inference(
+                name_of(str(s)) or str(s), self._relation_name(str(p)), name_of(str(o)) or str(o),
+                support.rule.name, support.step, f"{support.rule.name}: {premises}",
+                URIRef(str(p)),
+            ))
+        return found
 
     def sparql(self, query: str) -> list[dict[str, str | None]] | bool:
         """Runs a user's raw SPARQL 1.1 query (SELECT, ASK, CONSTRUCT, DESCRIBE) as it is.

@@ -120,3 +120,22 @@ def dynamic_graphs() -> str:
         "SELECT ?g ?s ?p ?o WHERE { GRAPH ?g { ?s ?p ?o } "
         f'FILTER(?g = {ROBOT} || STRSTARTS(STR(?g), "{AGENT_GRAPH_PREFIX}")) }}'
     )
+
+
+def static_terms(predicates: Iterable[URIRef]) -> str:
+    """``(s, p, o, is_literal, datatype, language)`` of the static graph's triples with these
+    predicates, blank nodes left out (what the rule engine needs to rebuild its terms)."""
+    return (
+        "SELECT ?s ?p ?o (isLiteral(?o) AS ?lit) (DATATYPE(?o) AS ?dt) (LANG(?o) AS ?lang) "
+        f"WHERE {{ {values('p', predicates)} GRAPH {STATIC} {{ ?s ?p ?o }} "
+        "FILTER(!isBlank(?s) && !isBlank(?o)) }"
+    )
+
+
+def inference_marks() -> str:
+    """``(agent, s, p, o)`` of the marks of derived facts of assertable relations."""
+    return (
+        f"SELECT ?agent ?s ?p ?o WHERE {{ GRAPH {PROVENANCE} {{ ?m {TYPE} "
+        f"{iri(BAHIS.Inference)} ; {iri(BAHIS.agent)} ?agent ; {iri(RDF.subject)} ?s ; "
+        f"{iri(RDF.predicate)} ?p ; {iri(RDF.object)} ?o }} }}"
+    )

@@ -39,12 +39,46 @@ class Fact(NamedTuple):
     object: str
 
 
+class Inference(NamedTuple):
+    """One fact the rules derive in an agent's graph (`KnowledgeBase.inferences`), local names.
+
+    Attributes:
+        subject, relation, object: the fact (``relation`` the property's local name).
+        rule: the rule's name (its label or IRI, ``FILE:LINE``, or the OWL axiom).
+        step: the premises' time: the latest step at which one of them was asserted.
+        premises: the rule and the facts it was derived from, as text.
+        iri: the property's IRI.
+    """
+
+    subject: str
+    relation: str
+    object: str
+    rule: str
+    step: int
+    premises: str
+    iri: str
+
+    def as_json(self) -> list[str]:
+        """``[subject, relation, object, rule]``: a `Fact` with the rule as a fourth element
+        (the ``facts --json`` shape of a derived fact)."""
+        return [self.subject, self.relation, self.object, self.rule]
+
+
 @dataclass(frozen=True)
 class BeliefRecord:
-    """Why and when one human's belief about one subject changed (provenance).
+    """Why and when one agent's belief about one subject is what it is (provenance).
 
     Answers "why does Alice believe the book is on the bedside table?": she perceived it at
-    step 1 because of ``cause``.
+    step 1 because of ``cause``; "why does she believe it is in her private zone?": it was
+    ``inferred`` by ``rule`` from the premises named in ``cause``, which hold since ``step``.
+
+    Attributes:
+        agent, subject: whose belief, about what (local names).
+        how: ``perceived``, ``told``, ``injected``, ``withdrawn`` or ``inferred``.
+        step: when (for an inferred fact, the premises' time).
+        cause: why (the event or dialogue turn; for an inferred fact, its premises).
+        rule: the rule that derived it (inferred facts only).
+        fact: ``(relation, object)`` derived (inferred facts only).
     """
 
     agent: str
@@ -52,6 +86,8 @@ class BeliefRecord:
     how: str
     step: int
     cause: str
+    rule: str = ""
+    fact: tuple[str, str] | None = None
 
 
 @dataclass(frozen=True)

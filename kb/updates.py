@@ -9,7 +9,8 @@ second). The mirror is rebuilt from the store whenever a dataset is opened or im
 Semantics (spec/interfaces.md, DESIGN.md):
 - an update *replaces* every fact of each listed subject in that graph, so a functional
   relation (``isOn``) is replaced, never accumulated, and a subject's withdrawal markers go;
-- each fact is also written with its implied super-properties (``isOn`` -> ``oro:isAt``);
+- what the facts imply (``isOn`` -> ``oro:isAt``, and every rule of the domain) is derived by
+  the rule engine (`kb.rules`) and written with them, in the same transaction;
 - a withdrawal removes the human's spatial facts about the subject and keeps one marker
   ``<subject> bahis:withdrawnBelief <relation>`` per relation she had, so she still *holds a
   belief* about it (that she does not know where it is), which divergence reports as null;
@@ -50,12 +51,11 @@ FactsInput = Mapping[str, Iterable[tuple[str, str]] | Mapping[str, str]]
 a scenario's ``beliefs:``)."""
 
 
-def withdrawn(
-    current: frozenset[Pair], spatial: frozenset[URIRef], implied: frozenset[URIRef]
-) -> frozenset[Pair]:
-    """The pairs left after a withdrawal: non-spatial facts, old and new markers."""
+def withdrawn(current: frozenset[Pair], spatial: frozenset[URIRef]) -> frozenset[Pair]:
+    """The asserted pairs left after a withdrawal: non-spatial facts, old and new markers
+    (what the rules derived from the withdrawn facts goes with them, `kb.rules`)."""
     markers = {(WITHDRAWN, p) for p, _ in current if p in spatial}
-    kept = {(p, o) for p, o in current if p not in spatial and p not in implied}
+    kept = {(p, o) for p, o in current if p not in spatial}
     return frozenset(kept | markers)
 
 
@@ -106,14 +106,12 @@ def check_cause(cause: object) -> str:
 
 
 def resolve_facts(
-    facts: FactsInput,
-    names: Names,
-    domain: Domain,
-    supers: Mapping[URIRef, tuple[URIRef, ...]],
+    facts: FactsInput, names: Names, domain: Domain
 ) -> dict[URIRef, frozenset[Pair]]:
-    """Resolves ``{subject: facts}`` into the pairs to store (each fact and its implied
-    super-properties), validating everything first so that an error leaves the store
-    untouched: known subjects, relations and objects, one value per functional relation.
+    """Resolves ``{subject: facts}`` into the pairs to assert, validating everything first so
+    that an error leaves the store untouched: known subjects, relations and objects, one value
+    per functional relation. (What they imply, ``isOn`` -> ``oro:isAt`` among others, the
+    rules derive: `kb.rules`.)
 
     On the perception path (the reasoner calls it for every human many times a second):
     exact names are plain dictionary hits; only unusual spellings go through resolution.
@@ -142,8 +140,6 @@ def resolve_facts(
                         f"{names.name_of(str(functional[relation.name]))} and {obj.name}"
                     )
             pairs.add((relation.iri, obj.iri))
-            for parent in supers.get(relation.iri, ()):
-                pairs.add((parent, obj.iri))
         desired[subject.iri] = frozenset(pairs)
     return desired
 

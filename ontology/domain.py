@@ -12,10 +12,14 @@ import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rdflib import Graph, URIRef
 
 from ontology.errors import UnknownNameError
+
+if TYPE_CHECKING:  # ontology.rules reads the schema, which builds on this module
+    from ontology.rules.model import Rule
 
 
 class Kind(enum.Enum):
@@ -127,6 +131,10 @@ class Domain:
     tasks: Mapping[str, DomainClass] = field(default_factory=dict)
     """The commands a person may give (subclasses of ``bahis:Task``: ``BringTask``, ``MoveTask``
     …) with their words, so that no verb is written in code."""
+    rules: tuple[Rule, ...] = ()
+    """The SWRL rules the ontologies state (`ontology.rules.swrl`). With the OWL 2 RL axioms of
+    ``graph`` (`ontology.rules.owl`, compiled by the knowledge base) they are what follows from
+    facts in every agent's graph."""
 
     def iri(self, name: str) -> URIRef:
         """The IRI of a local name in the domain namespace (no check that it exists)."""

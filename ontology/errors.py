@@ -58,3 +58,22 @@ class OntologyFileError(OntologyError):
         self.file = file
         self.reason = reason
         super().__init__(f"{file}: {reason}")
+
+
+class RuleError(OntologyError):
+    """A rule that cannot be read: an unknown atom or builtin, a head variable the body does not
+    bind, a property the ontology does not declare, a CONSTRUCT query that does not parse.
+
+    The message is one line naming the file and the rule: ``FILE: rule LABEL: problem`` for a
+    rule of an ontology, ``FILE:LINE: problem`` for a query of a rule file.
+    """
+
+    def __init__(self, file: str, rule: str | None, problem: str, line: int | None = None
+                 ) -> None:
+        self.file = file
+        self.rule = rule
+        self.problem = problem
+        self.line = line
+        where = f"{file}:{line}" if line is not None else file
+        what = f" rule {rule}:" if rule else ""
+        super().__init__(f"{where}:{what} {problem}")

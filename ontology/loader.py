@@ -16,6 +16,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from rdflib import OWL, RDF, Graph, URIRef
+from rdflib.term import Node
 
 from ontology.domain import (
     Attribute,
@@ -27,6 +28,7 @@ from ontology.domain import (
 )
 from ontology.errors import OntologyError, OntologyFileError
 from ontology.parsing import Source, core_sources, parse, resolve
+from ontology.rules import Rule, swrl_rules
 from ontology.schema import Schema, detect_namespace, foreign_namespaces, local_name
 from ontology.validation import Problem, check, format_failure
 from ontology.vocabulary import BAHIS
@@ -62,18 +64,20 @@ def load_domain(*paths_or_names: str | Path, reason: bool = False) -> Domain:
 
         graph = classify(graph, [s.display for s in sources], loaded.schema.foreign_namespaces)
         schema = Schema(graph, loaded.schema.foreign_namespaces)
-        loaded = _Loaded(graph, schema, loaded.namespace, loaded.problems)
+        loaded = _Loaded(graph, schema, loaded.namespace, loaded.problems, loaded.swrl)
     return _build(loaded, tuple(s.path for s in sources))
 
 
 class _Loaded:
     """The merged graph of some sources, its analysis and its problems."""
 
-    def __init__(self, graph: Graph, schema: Schema, namespace: str, problems: list[Problem]):
+    def __init__(self, graph: Graph, schema: Schema, namespace: str, problems: list[Problem],
+                 swrl: tuple[Rule, ...] = ()):
         self.graph = graph
         self.schema = schema
         self.namespace = namespace
         self.problems = problems
+        self.swrl = swrl
 
 
 def load_sources(sources: list[Source]) -> _Loaded:
@@ -91,7 +95,13 @@ def load_sources(sources: list[Source]) -> _Loaded:
     schema = Schema(merged, foreign)
     domain_files = [(s.display, graphs[s]) for s in sources]
     problems = check(schema, domain_files, core_display=core[0].display)
-    return _Loaded(merged, schema, namespace, problems)
+    displays = [(s.display, g) for s, g in graphs.items()]
+
+    def file_of(node: Node) -> str:
+        return next((d for d, g in displays if (node, None, None) in g), displays[0][0])
+
+    swrl = tuple(r for r in swrl_rules(merged, file_of) if isinstance(r, Rule))
+    return _Loaded(merged, schema, namespace, problems, swrl)
 
 
 def validate_ontology(path: str | Path) -> list[Problem]:
@@ -148,6 +158,7 @@ def _build(loaded: _Loaded, paths: tuple[Path, ...]) -> Domain:
         )
     individuals = _individuals(schema, classes, attributes)
     return Domain(
+        rules=loaded.swrl,
         namespace=loaded.namespace,
         sources=paths,
         graph=loaded.graph,

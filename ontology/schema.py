@@ -35,7 +35,12 @@ ROOT_NAMES = "MovableObject, Furniture, Support, Container, Room, Human, Robot"
 
 SYSTEM_NAMESPACES = frozenset(
     str(ns) for ns in (RDF._NS, RDFS._NS, OWL._NS, SKOS._NS, XSD._NS)
-) | {"http://www.w3.org/XML/1998/namespace"}
+) | {
+    "http://www.w3.org/XML/1998/namespace",
+    "http://www.w3.org/2003/11/swrl#",  # SWRL rules (ontology.rules.swrl) and their builtins
+    "http://www.w3.org/2003/11/swrlb#",
+    "urn:swrl#",  # where owlready2 names rule variables
+}
 """Namespaces of the languages themselves (never a domain's namespace, never a domain term)."""
 
 CORE_NAMESPACES = frozenset({str(BAHIS._NS), str(ORO._NS)})

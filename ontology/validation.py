@@ -15,8 +15,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from rdflib import OWL, RDF, Graph, Literal, URIRef
+from rdflib.term import Node
 
-from ontology.errors import did_you_mean
+from ontology.errors import RuleError, did_you_mean
+from ontology.rules import declared_terms, swrl_rules, undeclared
 from ontology.schema import (
     CORE_NAMESPACES,
     ROOT_NAMES,
@@ -133,6 +135,7 @@ class _Checker:
         self.check_name_clashes()
         self.check_words()
         self.check_not_empty()
+        self.check_rules()
         unique = list(dict.fromkeys(self.problems))
         return sorted(unique, key=lambda p: p.severity is not Severity.ERROR)
 
@@ -302,6 +305,24 @@ class _Checker:
                     ancestors |= self.schema.superclasses(cls)
             return all(cls in ancestors for cls in classes)
         return False
+
+    def check_rules(self) -> None:
+        """SWRL rules that cannot be read, or that name undeclared properties or classes."""
+        properties, classes = declared_terms(self.graph)
+        for found in swrl_rules(self.graph, self.file_of_node):
+            if isinstance(found, RuleError):
+                self.problems.append(Problem(found.file, f"rule {found.rule}", found.problem))
+                continue
+            problem = undeclared(found, properties, classes)
+            if problem:
+                self.problems.append(Problem(found.source, f"rule {found.name}", problem))
+
+    def file_of_node(self, node: Node) -> str:
+        """The domain file holding a (blank) node, else the first domain file."""
+        for display, graph in self.files:
+            if (node, None, None) in graph:
+                return display
+        return self.files[0][0] if self.files else self.core_display
 
     def check_not_empty(self) -> None:
         for display, graph in self.files:

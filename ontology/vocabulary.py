@@ -43,6 +43,7 @@ class BAHIS(DefinedNamespace):
     # belief bookkeeping (written by the knowledge base)
     withdrawnBelief: URIRef
     spatialDigest: URIRef
+    Inference: URIRef
     BeliefRecord: URIRef
     BeliefOrigin: URIRef
     agent: URIRef

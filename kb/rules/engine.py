@@ -1,0 +1,357 @@
+"""The closure of every agent's graph, maintained incrementally with truth maintenance.
+
+For each agent graph G (the robot's, each human's) the engine keeps the closure of
+static ∪ G under the rules (`kb.rules.program`), and the static graph's own closure. A triple
+derived in G's context that is not already in the static graph or in G is *derived into G*:
+Alice's derivations follow from her own facts and the static ones, never from the robot's or
+Bob's (the graphs are never merged: merged, they are inconsistent by design).
+
+Algorithm: semi-naive forward chaining for what is added, DRed (*delete and rederive*, Gupta,
+Mumick & Subrahmanian 1993) for what is removed, both limited to what the changed triples
+touch:
+
+1. *over-delete*: every derived triple with a derivation that uses a removed triple (or an
+   over-deleted one) is removed, joining against the graph as it was;
+2. *rederive*: each over-deleted triple still derivable in one step from what is left comes
+   back;
+3. *insert*: the new asserted triples and the rederived ones are joined with the graph, one at
+   a time, against everything present, until nothing new follows (each new combination of
+   facts is found when its last fact arrives).
+
+Recursive rules (symmetric, transitive, chains) are why DRed and not support counting: with a
+symmetric property, ``A next to B`` and ``B next to A`` support each other, and counting would
+keep both after the perceived one goes. Each derived triple keeps one derivation (`Support`:
+the rule, the premises, the premises' time), for provenance; when it is re-derived another way,
+the new derivation replaces it.
+
+Only triples of *tracked* predicates (those rules read or write, or subscriptions watch) are
+held here; an update that changes no tracked triple costs a set lookup per changed triple.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+
+from typing import TypeGuard
+
+from rdflib import URIRef
+from rdflib.term import Node
+
+from kb.rules.index import Triple, TripleIndex
+from kb.rules.program import Program, bind, instantiate, join, passes
+from ontology.rules.model import Rule
+
+Pair = tuple[URIRef, URIRef]
+"""(predicate, object) of a derived triple: agents' graphs relate individuals, so both IRIs."""
+IriTriple = tuple[URIRef, URIRef, URIRef]
+
+
+def relates_individuals(triple: Triple) -> TypeGuard[IriTriple]:
+    """Whether a triple's three terms are IRIs (what a rule may derive: a head whose variable
+    is bound to a data value derives nothing)."""
+    s, p, o = triple
+    return isinstance(s, URIRef) and isinstance(p, URIRef) and isinstance(o, URIRef)
+
+
+@dataclass(frozen=True)
+class Support:
+    """One derivation of a triple: by which rule, from which triples, as of when.
+
+    ``step`` is the premises' time: the latest step at which one of them was asserted (0 for
+    static facts), i.e. since when the conclusion holds.
+    """
+
+    rule: Rule
+    premises: tuple[Triple, ...]
+    step: int
+
+
+class _View:
+    """The facts one graph's rules see: the static closure and the graph's own closure."""
+
+    __slots__ = ("static", "graph")
+
+    def __init__(self, static: TripleIndex | None, graph: TripleIndex) -> None:
+        self.static = static
+        self.graph = graph
+
+    def match(self, s: Node | None, p: Node, o: Node | None) -> Iterator[tuple[Node, Node]]:
+        if self.static is not None:
+            yield from self.static.match(s, p, o)
+        yield from self.graph.match(s, p, o)
+
+    def __contains__(self, triple: Triple) -> bool:
+        return triple in self.graph or (self.static is not None and triple in self.static)
+
+
+@dataclass
+class _State:
+    """One graph's closure: every tracked triple present, which are asserted, and why the
+    others hold."""
+
+    index: TripleIndex = field(default_factory=TripleIndex)
+    base: dict[Triple, int] = field(default_factory=dict)  # asserted triple -> step
+    derived: dict[Triple, Support] = field(default_factory=dict)  # derived-only triples
+    by_subject: dict[URIRef, set[Pair]] = field(default_factory=dict)  # derived-only
+
+    def set_derived(self, triple: IriTriple, support: Support) -> None:
+        if triple not in self.derived:
+            self.by_subject.setdefault(triple[0], set()).add((triple[1], triple[2]))
+        self.derived[triple] = support
+
+    def drop_derived(self, triple: Triple) -> None:
+        if self.derived.pop(triple, None) is not None and relates_individuals(triple):
+            pairs = self.by_subject[triple[0]]
+            pairs.discard((triple[1], triple[2]))
+            if not pairs:
+                del self.by_subject[triple[0]]
+
+
+@dataclass(frozen=True)
+class Change:
+    """What one update changed in one graph's closure.
+
+    Attributes:
+        added, removed: the triples that entered or left the graph (asserted or derived),
+            net: a triple removed and derived again in the same update is in neither.
+        subjects: the subjects whose derived-only triples changed (the knowledge base
+            rewrites their stored triples), in a stable order.
+    """
+
+    added: tuple[Triple, ...] = ()
+    removed: tuple[Triple, ...] = ()
+    subjects: tuple[URIRef, ...] = ()
+
+
+NO_CHANGE = Change()
+
+
+class RuleEngine:
+    """The closures of the static graph and of every agent graph under one `Program`.
+
+    Args:
+        program: the compiled rules.
+        tracked: the predicates whose triples it holds (at least what the rules read and
+            write); `track` adds more (a subscription's).
+    """
+
+    def __init__(self, program: Program, tracked: Iterable[URIRef] = ()) -> None:
+        self.program = program
+        self.tracked: set[URIRef] = set(program.reads | program.writes) | set(tracked)
+        self._static = _State()
+        self._graphs: dict[Node, _State] = {}
+
+    # ------------------------------------------------------------------ state
+    def graphs(self) -> list[Node]:
+        """The agent graphs loaded so far."""
+        return list(self._graphs)
+
+    def derived(self, graph: Node, subject: URIRef) -> frozenset[Pair]:
+        """The (predicate, object) pairs derived about a subject in a graph and not asserted."""
+        state = self._graphs.get(graph)
+        pairs = state.by_subject.get(subject) if state is not None else None
+        return frozenset(pairs) if pairs else frozenset()
+
+    def derived_subjects(self, graph: Node) -> list[URIRef]:
+        """The subjects with derived-only triples in a graph, sorted."""
+        state = self._graphs.get(graph)
+        return sorted(state.by_subject) if state is not None else []
+
+    def support(self, graph: Node, triple: Triple) -> Support | None:
+        """Why a derived-only triple holds in a graph (None: asserted, or absent)."""
+        state = self._graphs.get(graph)
+        return state.derived.get(triple) if state is not None else None
+
+    def inferences(self, graph: Node) -> list[tuple[Triple, Support]]:
+        """Every derived-only triple of a graph with its derivation, sorted."""
+        state = self._graphs.get(graph)
+        if state is None:
+            return []
+        return sorted(state.derived.items(), key=lambda item: item[0])
+
+    def holds(self, graph: Node, triple: Triple) -> bool:
+        """Whether a tracked triple is in the graph's closure (asserted, derived or static)."""
+        return triple in self._view(graph)
+
+    def view(self, graph: Node) -> _View:
+        """The facts of one graph together with the static ones (for subscriptions)."""
+        return self._view(graph)
+
+    def _view(self, graph: Node) -> _View:
+        return _View(self._static.index, self._graphs[graph].index)
+
+    # ------------------------------------------------------------------ loading
+    def load_static(self, triples: Iterable[Triple]) -> list[Triple]:
+        """Starts the static closure from these triples; returns what it derives (to write)."""
+        self._static = _State()
+        return self._assert(self._static, _View(None, self._static.index), triples, 0)[0]
+
+    def load_graph(self, graph: Node, asserted: Iterable[tuple[Triple, int]]) -> list[Triple]:
+        """(Re)starts a graph's closure from its asserted triples and their steps; returns
+        what it derives."""
+        state = self._graphs[graph] = _State()
+        view = self._view(graph)
+        seeds = []
+        for triple, step in asserted:
+            if triple[1] in self.tracked and triple not in state.base:
+                state.base[triple] = step
+                if state.index.add(triple):
+                    seeds.append(triple)
+        return self._insert(state, view, seeds)
+
+    def track(self, predicates: Iterable[URIRef]) -> set[URIRef]:
+        """Adds predicates to hold; returns those not held before (the caller loads their
+        triples with `load_static` / `load_graph` again)."""
+        new = set(predicates) - self.tracked
+        self.tracked |= new
+        return new
+
+    # ------------------------------------------------------------------ updates
+    def add_static(self, triples: Iterable[Triple]) -> tuple[list[Triple], dict[Node, Change]]:
+        """New static triples (a declared individual): what the static closure derives from
+        them (to write into the static graph), and what each agent graph derives."""
+        static_view = _View(None, self._static.index)
+        derived, seeds = self._assert(self._static, static_view, triples, 0)
+        changes: dict[Node, Change] = {}
+        if seeds:
+            for graph, state in self._graphs.items():
+                new = self._insert(state, self._view(graph), [], extra=seeds)
+                if new:
+                    changes[graph] = Change(tuple(new), (), _subjects(new))
+        return derived, changes
+
+    def update(self, graph: Node, added: Iterable[Triple], removed: Iterable[Triple],
+               step: int) -> Change:
+        """Asserted triples of one graph changed: maintains its closure (DRed) and returns
+        the net change."""
+        state = self._graphs[graph]
+        view = self._view(graph)
+        tracked, base = self.tracked, state.base
+        gone_base = [t for t in removed if t[1] in tracked and t in base]
+        new_base = [t for t in added if t[1] in tracked and t not in base]
+        if not gone_base and not new_base:
+            return NO_CHANGE
+        for triple in gone_base:
+            del base[triple]
+        gone = self._overdelete(state, view, gone_base) if gone_base else set()
+        for triple in gone:
+            state.index.remove(triple)
+            state.drop_derived(triple)
+        back = self._rederive(state, view, gone) if gone else []
+        seeds = list(back)
+        for triple in new_base:
+            base[triple] = step
+            if state.index.add(triple):
+                seeds.append(triple)
+            else:  # it was derived: now it is asserted too
+                state.drop_derived(triple)
+        new = self._insert(state, view, seeds)
+        index = state.index
+        removed_net = tuple(sorted(t for t in gone if t not in index))
+        added_net = tuple(t for t in [*seeds, *new] if t not in gone)
+        touched = [*gone, *new, *new_base, *gone_base]
+        return Change(added_net, removed_net, _subjects(touched))
+
+    # ------------------------------------------------------------------ the three phases
+    def _assert(self, state: _State, view: _View, triples: Iterable[Triple], step: int
+                ) -> tuple[list[Triple], list[Triple]]:
+        seeds = []
+        for triple in triples:
+            if triple[1] in self.tracked and triple not in state.base:
+                state.base[triple] = step
+                if state.index.add(triple):
+                    seeds.append(triple)
+                else:
+                    state.drop_derived(triple)
+        derived = self._insert(state, view, seeds)
+        return derived, seeds + derived
+
+    def _time(self, state: _State, triple: Triple) -> int:
+        step = state.base.get(triple)
+        if step is not None:
+            return step
+        support = state.derived.get(triple)
+        return support.step if support is not None else 0
+
+    def _insert(self, state: _State, view: _View, seeds: list[Triple],
+                extra: Iterable[Triple] = ()) -> list[Triple]:
+        """Semi-naive insertion: joins each new triple (the seeds, then what follows) with
+        everything present; ``extra`` are new static triples seen by this graph's rules."""
+        program, index = self.program, state.index
+        new: list[Triple] = []
+        queue = [*seeds, *extra]
+        while queue:
+            fact = queue.pop()
+            for entry in program.triggers(fact):
+                start = bind(entry.bound, fact)
+                if start is None:
+                    continue
+                rule = entry.rule
+                for binding in join(entry.rest, start, view):
+                    if rule.tests and not passes(rule.tests, binding):
+                        continue
+                    for atom in rule.head:
+                        head = instantiate(atom, binding)
+                        if head in view or not relates_individuals(head):
+                            continue
+                        premises = tuple(instantiate(a, binding) for a in rule.body)
+                        step = max(self._time(state, p) for p in premises)
+                        index.add(head)
+                        state.set_derived(head, Support(rule, premises, step))
+                        new.append(head)
+                        queue.append(head)
+        return new
+
+    def _overdelete(self, state: _State, view: _View, removed: list[Triple]) -> set[Triple]:
+        """Every triple with a derivation through a removed one (joined before removal)."""
+        program, index, base = self.program, state.index, state.base
+        gone = set(removed)
+        queue = list(removed)
+        while queue:
+            fact = queue.pop()
+            for entry in program.triggers(fact):
+                start = bind(entry.bound, fact)
+                if start is None:
+                    continue
+                rule = entry.rule
+                for binding in join(entry.rest, start, view):
+                    if rule.tests and not passes(rule.tests, binding):
+                        continue
+                    for atom in rule.head:
+                        head = instantiate(atom, binding)
+                        if head in gone or head in base or head not in index:
+                            continue
+                        gone.add(head)
+                        queue.append(head)
+        return gone
+
+    def _rederive(self, state: _State, view: _View, gone: set[Triple]) -> list[Triple]:
+        """The over-deleted triples still derivable in one step from what is left."""
+        back: list[Triple] = []
+        for triple in sorted(gone):
+            support = self._derivation(state, view, triple)
+            if support is not None and relates_individuals(triple):
+                state.index.add(triple)
+                state.set_derived(triple, support)
+                back.append(triple)
+        return back
+
+    def _derivation(self, state: _State, view: _View, triple: Triple) -> Support | None:
+        for entry in self.program.producers(triple):
+            start = bind(entry.bound, triple)
+            if start is None:
+                continue
+            rule = entry.rule
+            for binding in join(entry.rest, start, view):
+                if rule.tests and not passes(rule.tests, binding):
+                    continue
+                premises = tuple(instantiate(a, binding) for a in rule.body)
+                if triple in premises:
+                    continue  # a triple never supports itself
+                return Support(rule, premises, max(self._time(state, p) for p in premises))
+        return None
+
+
+def _subjects(triples: Iterable[Triple]) -> tuple[URIRef, ...]:
+    return tuple(sorted({t[0] for t in triples if isinstance(t[0], URIRef)}))
