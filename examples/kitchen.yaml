@@ -4,6 +4,9 @@
 # cupboard while ALICE is in the hall, so ALICE still believes it is on the counter.
 name: kitchen-cups
 ontology: kitchen
+# A rule a user writes for this scenario: what is on or in furniture is in its area (ALICE
+# believes the glass cup is in the preparation area, the robot knows it is in storage).
+rules: [kitchen-areas.rq]
 
 shapes:
   Cup: {cylinder: {radius: 0.04, height: 0.1}}

@@ -54,6 +54,8 @@ from kb.queries import (
 from kb.records import BeliefChange, BeliefRecord, Fact, How, Inference, Revision
 from kb.rules import Derivations, Plan, Program, RuleEngine, domain_rules
 from kb.rules.index import Triple
+from kb.rules.subscriptions import Event, Hub, On, all_solutions, deliver, rendered
+from ontology.rules import read_pattern
 from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
     DIGEST,
@@ -148,6 +150,7 @@ class KnowledgeBase:
         self._assertable = frozenset(r.iri for r in relations) | {WITHDRAWN}
         self._derivations = Derivations(RuleEngine(program), self._assertable)
         self._prefixes = user_prefixes(domain.namespace)
+        self._hub = Hub()
         try:
             if source is not None:
                 if not self._backend.is_empty():
@@ -399,6 +402,7 @@ class KnowledgeBase:
                 entry.cls.kinds
             ):
                 self._divergence_view.reset()  # a refined class may pair values differently
+        self._deliver()
 
     def add_human(self, name: str, labels: str | Iterable[str] = ()) -> None:
         """Declares a human: typed ``oro:Human`` in the static graph, with her own graph.
@@ -423,6 +427,7 @@ class KnowledgeBase:
             self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
+        self._deliver()
 
     def _write_static(self, quads: list[Quad]) -> None:
         """Writes static quads with what the rules derive from them, in the static graph and
@@ -435,7 +440,7 @@ class KnowledgeBase:
                  *(q for p in plans for q in p.marks_added)]
         self._backend.apply(removed, added)
         for plan, diff in zip(plans, diffs, strict=True):
-            self._commit(plan, diff)
+            self._commit(plan, diff, 0)
 
     def _diff(self, plan: Plan) -> Diff:
         """The store diff of a plan: its subjects' stored pairs with their digests."""
@@ -446,14 +451,20 @@ class KnowledgeBase:
         }
         return mirror.diff(graph, desired)
 
-    def _commit(self, plan: Plan, diff: Diff) -> None:
-        """Records a plan and its diff once the store has applied them."""
+    def _commit(self, plan: Plan, diff: Diff, step: int) -> None:
+        """Records a plan and its diff once the store has applied them, and queues the
+        subscriptions' events (delivered by `_deliver` once the lock is released)."""
         self._derivations.commit(plan)
         self._mirror.commit(diff)
         if plan.graph == GRAPH_ROBOT:
             self._divergence_view.touch_all(diff.changed)
         else:
             self._divergence_view.touch(plan.graph, diff.changed)
+        if self._hub:
+            self._hub.collect(plan.graph, self._agent_of(plan.graph), plan.change, step,
+                              self._derivations.engine.view(plan.graph), self._render)
+            if diff.changed and self._hub.divergence:
+                self._watch_divergences(step)
 
     @property
     def robot(self) -> str:
@@ -515,6 +526,7 @@ class KnowledgeBase:
             robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
             desired = resolve_facts(facts, self._names, self._domain)
             changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, step, "")
+        self._deliver()
         return changed
 
     def perceive(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
@@ -605,11 +617,12 @@ class KnowledgeBase:
         self._backend.apply(
             diff.removed + plan.marks_removed, diff.added + records + plan.marks_added
         )
-        self._commit(plan, diff)
+        self._commit(plan, diff, step)
         return changed, notes
 
-    def subscribe(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
-        """Calls ``callback(change)`` after each change of a human's belief about a subject.
+    def on_belief_change(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
+        """Calls ``callback(change)`` after each change of a human's asserted belief about a
+        subject (perceived, told, injected, withdrawn); `subscribe` watches patterns.
 
         Callbacks run in the writer's thread, after the change is committed and outside the
         lock (they may query the KB). Returns a function that unsubscribes.
@@ -625,6 +638,7 @@ class KnowledgeBase:
         return unsubscribe
 
     def _notify(self, notes: list[BeliefChange]) -> None:
+        self._deliver()
         if not notes:
             return
         with self._lock:
@@ -632,6 +646,159 @@ class KnowledgeBase:
         for note in notes:
             for callback in subscribers:
                 callback(note)
+
+    # ------------------------------------------------------------------ subscriptions
+    def subscribe(
+        self,
+        pattern: str | Sequence[tuple[str, str, str]],
+        callback: Callable[[Event], None],
+        agents: str | Iterable[str] | None = None,
+        on: On = "added",
+        initial: bool = False,
+    ) -> int:
+        """Calls ``callback(event)`` whenever the solutions of a pattern change in an agent's
+        graph (`kb.rules.subscriptions`).
+
+        Args:
+            pattern: a SPARQL basic graph pattern (``"?x oro:isOn ?t . ?t a ex:Table"``,
+                the preset prefixes of `sparql`, FILTER comparisons allowed), or its triples
+                (``[("?x", "oro:isOn", "?t")]``), evaluated against one agent's graph with
+                the static graph, asserted and derived facts alike; or ``"divergence"``: the
+                built-in subscription to divergences appearing and being resolved (solutions
+                are `Divergence.as_dict` rows, agents are humans).
+            callback: receives an `Event` per update and agent whose solutions changed: the
+                agent, the update's step, the new and the vanished solutions (by name).
+                Callbacks run after the update is committed, outside the lock (they may
+                query or write the KB); one that raises is logged and counted
+                (`subscription_errors`) and breaks neither the update nor other subscribers.
+            agents: an agent's id or several; None: every agent, present and future.
+            on: ``"added"`` (new solutions), ``"removed"`` (vanished ones) or ``"both"``.
+            initial: deliver the solutions that hold now as a first event (step 0).
+
+        Returns:
+            The subscription's id (for `unsubscribe`).
+
+        Raises:
+            OntologyError: the pattern is not a basic graph pattern (one line).
+            UnknownNameError: an unknown agent.
+        """
+        if on not in ("added", "removed", "both"):
+            raise KnowledgeBaseError(f"on must be 'added', 'removed' or 'both', got {on!r}")
+        with self._lock:
+            graphs = None
+            if agents is not None:
+                names = [agents] if isinstance(agents, str) else list(agents)
+                graphs = frozenset(self._view(a)[1] for a in names)
+            if pattern == "divergence":
+                sid = self._subscribe_divergence(callback, graphs, on, initial)
+            else:
+                sid = self._subscribe_pattern(pattern, callback, graphs, on, initial)
+        self._deliver()
+        return sid
+
+    def _subscribe_pattern(self, pattern: str | Sequence[tuple[str, str, str]],
+                           callback: Callable[[Event], None], graphs: frozenset[URIRef] | None,
+                           on: On, initial: bool) -> int:
+        text = pattern if isinstance(pattern, str) else " . ".join(" ".join(t) for t in pattern)
+        # the domain files' own prefixes (flat:, soma:...) too, then the preset ones
+        prefixes = {p: str(n) for p, n in self._domain.graph.namespaces() if p}
+        atoms, tests = read_pattern(text, {**prefixes, **self._prefixes})
+        engine = self._derivations.engine
+        new = sorted({a.predicate for a in atoms} - engine.tracked)
+        if new:
+            static = [(URIRef(s), URIRef(p), URIRef(o) if lit != "true" else RdfLiteral(o))
+                      for s, p, o, lit, _, _ in self._backend.select(static_terms(new))
+                      if s and p and o]
+            asserted = [
+                (graph, [((s, p, o), 0) for s, pairs in
+                         self._derivations.asserted_subjects(graph).items() for p, o in pairs])
+                for graph in engine.graphs()
+            ]
+            engine.track(new, static, asserted)
+        subscription = self._hub.add(atoms, tests, callback, graphs, on, " ".join(text.split()))
+        if initial:
+            for graph in engine.graphs():
+                if subscription.watches(graph):
+                    found = all_solutions(atoms, tests, engine.view(graph))
+                    self._hub.queue(subscription, Event(subscription.id, self._agent_of(graph),
+                                                        0, rendered(found, self._render)))
+        return subscription.id
+
+    def _subscribe_divergence(self, callback: Callable[[Event], None],
+                              graphs: frozenset[URIRef] | None, on: On, initial: bool) -> int:
+        subscription = self._hub.add((), (), callback, graphs, on, "divergence")
+        seen: dict[str, set[tuple[str, str, str, str | None, str | None]]] = {}
+        self._hub.divergence[subscription.id] = seen
+        for d in self.divergences():
+            if subscription.watches(agent_graph(d.agent)):
+                seen.setdefault(d.agent, set()).add(_row(d))
+        if initial:
+            for agent, rows in sorted(seen.items()):
+                added = tuple(_as_dict(r) for r in sorted(rows, key=_row_key))
+                self._hub.queue(subscription, Event(subscription.id, agent, 0, added))
+        return subscription.id
+
+    def _watch_divergences(self, step: int) -> None:
+        """Queues the divergences that appeared or were resolved, per subscription and human
+        (the refresh is incremental: `divergences` asks only what changed)."""
+        now: dict[str, set[tuple[str, str, str, str | None, str | None]]] = {}
+        for d in self.divergences():
+            now.setdefault(d.agent, set()).add(_row(d))
+        for sid, seen in self._hub.divergence.items():
+            subscription = self._hub.get(sid)
+            if subscription is None:
+                continue
+            for agent in sorted(set(now) | set(seen)):
+                if not subscription.watches(agent_graph(agent)):
+                    continue
+                before, after = seen.get(agent, set()), now.get(agent, set())
+                if before == after:
+                    continue
+                added = tuple(_as_dict(r) for r in sorted(after - before, key=_row_key))
+                removed = tuple(_as_dict(r) for r in sorted(before - after, key=_row_key))
+                if subscription.on == "added":
+                    removed = ()
+                elif subscription.on == "removed":
+                    added = ()
+                self._hub.queue(subscription, Event(sid, agent, step, added, removed))
+                seen[agent] = set(after)
+
+    def unsubscribe(self, subscription: int) -> None:
+        """Ends a subscription (its pending events are not delivered).
+
+        Raises:
+            UnknownNameError: no subscription has that id.
+        """
+        with self._lock:
+            if not self._hub.remove(subscription):
+                raise UnknownNameError("subscription", str(subscription),
+                                       [str(i) for i in self._hub.ids()])
+
+    def subscription_errors(self, subscription: int) -> int:
+        """How many times a subscription's callback raised (each was logged)."""
+        with self._lock:
+            found = self._hub.get(subscription)
+            if found is None:
+                raise UnknownNameError("subscription", str(subscription),
+                                       [str(i) for i in self._hub.ids()])
+            return found.errors
+
+    def _deliver(self) -> None:
+        """Delivers the queued subscription events, outside the lock."""
+        if not self._hub:
+            return
+        with self._lock:
+            pending = self._hub.take()
+        for subscription, event in pending:
+            deliver(subscription, event)
+
+    def _agent_of(self, graph: URIRef) -> str:
+        text = str(graph)
+        return self.robot if graph == GRAPH_ROBOT else text[len(AGENT_GRAPH_PREFIX):]
+
+    def _render(self, term: object) -> str:
+        text = str(term)
+        return (self._names.name_of(text) or text) if isinstance(term, URIRef) else text
 
     # ------------------------------------------------------------------ queries
     def _view(self, agent: str | None) -> tuple[Individual, URIRef]:
@@ -971,3 +1138,19 @@ class KnowledgeBase:
         """Every quad of the dataset in N-Triples form (for comparing datasets)."""
         with self._lock:
             return set(self._backend.quads())
+
+
+DivergenceRow = tuple[str, str, str, str | None, str | None]
+
+
+def _row(d: Divergence) -> DivergenceRow:
+    return (d.agent, d.subject, d.property, d.robot_value, d.agent_value)
+
+
+def _row_key(row: DivergenceRow) -> tuple[str, ...]:
+    return tuple(v or "" for v in row)
+
+
+def _as_dict(row: DivergenceRow) -> dict[str, str | None]:
+    keys = ("agent", "subject", "property", "robot_value", "agent_value")
+    return dict(zip(keys, row, strict=True))

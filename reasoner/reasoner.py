@@ -113,7 +113,7 @@ class GeometricReasoner:
         self._told_lock = threading.Lock()
         self._told_applied: dict[str, set[int]] = {}
         if kb is not None:
-            kb.subscribe(self._on_change)
+            kb.on_belief_change(self._on_change)
 
     # ------------------------------------------------------------------ names
     def _body(self, name: str) -> int:

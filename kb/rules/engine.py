@@ -140,45 +140,45 @@ class RuleEngine:
         self.program = program
         self.tracked: set[URIRef] = set(program.reads | program.writes) | set(tracked)
         self._static = _State()
-        self._graphs: dict[Node, _State] = {}
+        self._graphs: dict[URIRef, _State] = {}
 
     # ------------------------------------------------------------------ state
-    def graphs(self) -> list[Node]:
+    def graphs(self) -> list[URIRef]:
         """The agent graphs loaded so far."""
         return list(self._graphs)
 
-    def derived(self, graph: Node, subject: URIRef) -> frozenset[Pair]:
+    def derived(self, graph: URIRef, subject: URIRef) -> frozenset[Pair]:
         """The (predicate, object) pairs derived about a subject in a graph and not asserted."""
         state = self._graphs.get(graph)
         pairs = state.by_subject.get(subject) if state is not None else None
         return frozenset(pairs) if pairs else frozenset()
 
-    def derived_subjects(self, graph: Node) -> list[URIRef]:
+    def derived_subjects(self, graph: URIRef) -> list[URIRef]:
         """The subjects with derived-only triples in a graph, sorted."""
         state = self._graphs.get(graph)
         return sorted(state.by_subject) if state is not None else []
 
-    def support(self, graph: Node, triple: Triple) -> Support | None:
+    def support(self, graph: URIRef, triple: Triple) -> Support | None:
         """Why a derived-only triple holds in a graph (None: asserted, or absent)."""
         state = self._graphs.get(graph)
         return state.derived.get(triple) if state is not None else None
 
-    def inferences(self, graph: Node) -> list[tuple[Triple, Support]]:
+    def inferences(self, graph: URIRef) -> list[tuple[Triple, Support]]:
         """Every derived-only triple of a graph with its derivation, sorted."""
         state = self._graphs.get(graph)
         if state is None:
             return []
         return sorted(state.derived.items(), key=lambda item: item[0])
 
-    def holds(self, graph: Node, triple: Triple) -> bool:
+    def holds(self, graph: URIRef, triple: Triple) -> bool:
         """Whether a tracked triple is in the graph's closure (asserted, derived or static)."""
         return triple in self._view(graph)
 
-    def view(self, graph: Node) -> _View:
+    def view(self, graph: URIRef) -> _View:
         """The facts of one graph together with the static ones (for subscriptions)."""
         return self._view(graph)
 
-    def _view(self, graph: Node) -> _View:
+    def _view(self, graph: URIRef) -> _View:
         return _View(self._static.index, self._graphs[graph].index)
 
     # ------------------------------------------------------------------ loading
@@ -187,7 +187,7 @@ class RuleEngine:
         self._static = _State()
         return self._assert(self._static, _View(None, self._static.index), triples, 0)[0]
 
-    def load_graph(self, graph: Node, asserted: Iterable[tuple[Triple, int]]) -> list[Triple]:
+    def load_graph(self, graph: URIRef, asserted: Iterable[tuple[Triple, int]]) -> list[Triple]:
         """(Re)starts a graph's closure from its asserted triples and their steps; returns
         what it derives."""
         state = self._graphs[graph] = _State()
@@ -200,20 +200,31 @@ class RuleEngine:
                     seeds.append(triple)
         return self._insert(state, view, seeds)
 
-    def track(self, predicates: Iterable[URIRef]) -> set[URIRef]:
-        """Adds predicates to hold; returns those not held before (the caller loads their
-        triples with `load_static` / `load_graph` again)."""
+    def track(self, predicates: Iterable[URIRef], static: Iterable[Triple],
+              graphs: Iterable[tuple[URIRef, Iterable[tuple[Triple, int]]]]) -> None:
+        """Holds the triples of more predicates (a subscription's): their static triples and
+        each graph's asserted ones (with their steps). No rule reads or writes a predicate
+        that was not held, so nothing follows from them: they are only indexed."""
         new = set(predicates) - self.tracked
+        if not new:
+            return
         self.tracked |= new
-        return new
+        for triple in static:
+            if triple[1] in new and self._static.index.add(triple):
+                self._static.base[triple] = 0
+        for graph, asserted in graphs:
+            state = self._graphs[graph]
+            for triple, step in asserted:
+                if triple[1] in new and state.index.add(triple):
+                    state.base[triple] = step
 
     # ------------------------------------------------------------------ updates
-    def add_static(self, triples: Iterable[Triple]) -> tuple[list[Triple], dict[Node, Change]]:
+    def add_static(self, triples: Iterable[Triple]) -> tuple[list[Triple], dict[URIRef, Change]]:
         """New static triples (a declared individual): what the static closure derives from
         them (to write into the static graph), and what each agent graph derives."""
         static_view = _View(None, self._static.index)
         derived, seeds = self._assert(self._static, static_view, triples, 0)
-        changes: dict[Node, Change] = {}
+        changes: dict[URIRef, Change] = {}
         if seeds:
             for graph, state in self._graphs.items():
                 new = self._insert(state, self._view(graph), [], extra=seeds)
@@ -221,7 +232,7 @@ class RuleEngine:
                     changes[graph] = Change(tuple(new), (), _subjects(new))
         return derived, changes
 
-    def update(self, graph: Node, added: Iterable[Triple], removed: Iterable[Triple],
+    def update(self, graph: URIRef, added: Iterable[Triple], removed: Iterable[Triple],
                step: int) -> Change:
         """Asserted triples of one graph changed: maintains its closure (DRed) and returns
         the net change."""

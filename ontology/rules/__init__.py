@@ -17,7 +17,7 @@ from collections.abc import Iterable
 
 from rdflib import OWL, RDF, Graph, URIRef
 
-from ontology.rules.construct import SEPARATOR, read_rule_file
+from ontology.rules.construct import SEPARATOR, read_pattern, read_rule_file
 from ontology.rules.model import COMPARISONS, Atom, Rule, Term, Test, Var, render
 from ontology.rules.owl import MARKER_PROPERTIES, axiom_rules
 from ontology.rules.swrl import SWRL, SWRLB, swrl_rules
@@ -69,6 +69,7 @@ __all__ = [
     "Var",
     "axiom_rules",
     "declared_terms",
+    "read_pattern",
     "read_rule_file",
     "render",
     "swrl_rules",

@@ -197,3 +197,24 @@ def _operand(node: object) -> Term:
     if isinstance(node, Variable | URIRef | Literal):
         return _term(node)
     raise _Unsupported("a FILTER comparison takes variables, IRIs or literals")
+
+
+def read_pattern(text: str, prefixes: Mapping[str, str]) -> tuple[tuple[Atom, ...], tuple[Test, ...]]:
+    """A basic graph pattern (``?x oro:isOn ?t . ?t a ex:Table``, FILTER comparisons allowed)
+    as atoms and tests; a pattern that is not one raises a one-line `RuleError`."""
+    try:
+        query = prepareQuery(f"SELECT * WHERE {{ {text} }}", initNs=dict(prefixes))
+    except ParseException as error:
+        raise RuleError("pattern", None, f"not a SPARQL basic graph pattern: {_short(error)}"
+                        ) from None
+    except Exception as error:  # rdflib raises bare Exceptions for an unknown prefix
+        raise RuleError("pattern", None, f"not a SPARQL basic graph pattern: {error}") from None
+    try:
+        alternatives = list(_pattern(query.algebra.p))
+    except _Unsupported as error:
+        raise RuleError("pattern", None, str(error)) from None
+    if len(alternatives) != 1 or not alternatives[0][0]:
+        raise RuleError("pattern", None, "expected triple patterns (and FILTER comparisons), "
+                        "without UNION")
+    atoms, tests = alternatives[0]
+    return tuple(atoms), tuple(tests)

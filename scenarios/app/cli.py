@@ -35,12 +35,12 @@ def _situation(args: argparse.Namespace, *, play_events: bool = True):
 
 
 def cmd_facts(args: argparse.Namespace) -> int:
-    from scenarios.app.tables import facts_table
+    from scenarios.app.tables import facts_table, marked_facts
 
     situation = _situation(args, play_events=not args.no_events)
-    facts = situation.kb.facts(args.agent)
+    facts = marked_facts(situation.kb, args.agent)
     if args.json:
-        _print_json({agent: [list(fact) for fact in rows] for agent, rows in facts.items()})
+        _print_json(facts)
     else:
         print(facts_table(facts))
     return 0
@@ -77,6 +77,14 @@ def cmd_sparql(args: argparse.Namespace) -> int:
         print("yes" if result else "no")
     else:
         print(rows_table(result))
+    return 0
+
+
+def cmd_watch(args: argparse.Namespace) -> int:
+    from scenarios.app.watch import watch
+
+    situation = _situation(args, play_events=False)
+    watch(situation, args.pattern, sys.stdout, agent=args.agent, as_json=args.json)
     return 0
 
 
@@ -242,6 +250,15 @@ def _parser() -> argparse.ArgumentParser:
 
     sparql = command("sparql", cmd_sparql, "run a SPARQL 1.1 query over the dataset")
     sparql.add_argument("query", metavar="QUERY_OR_FILE", help="a query, or a .rq/.sparql file")
+
+    watch = command("watch", cmd_watch, "play the event script and print every solution of a "
+                    "pattern as it appears (+) or vanishes (-), in order", json_flag=False)
+    watch.add_argument("pattern", metavar="PATTERN",
+                       help='a SPARQL basic graph pattern over one agent\'s graph, e.g. '
+                       '"?x oro:isOn ?t", or "divergence"')
+    watch.add_argument("--agent", help="only this agent's graph (default: every agent)")
+    watch.add_argument("--json", action="store_true",
+                       help='one JSON object per event: {"time", "agent", "added", "removed"}')
 
     validate = command("validate", cmd_validate,
                        "check an ontology or scenario file and report every problem",

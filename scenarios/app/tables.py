@@ -27,12 +27,34 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
 
 
 def facts_table(facts: Mapping[str, Sequence[Sequence[str]]]) -> str:
-    """One section per agent graph."""
+    """One section per agent graph; a derived fact (four elements) names its rule."""
     sections = []
     for agent, rows in facts.items():
-        body = table(["subject", "relation", "object"], rows) if rows else "(no facts)"
+        if any(len(row) > 3 for row in rows):
+            body = table(["subject", "relation", "object", "derived by"],
+                         [[*row[:3], row[3] if len(row) > 3 else None] for row in rows])
+        else:
+            body = table(["subject", "relation", "object"], rows) if rows else "(no facts)"
         sections.append(f"{agent}\n{body}")
     return "\n\n".join(sections)
+
+
+def marked_facts(kb: Any, agent: str | None) -> dict[str, list[list[str]]]:
+    """Every fact of the agents' graphs for ``bahis facts``: the domain's relations
+    (`KnowledgeBase.facts`) and the dynamic properties the rules derive, sorted; a derived fact
+    nobody asserted has the rule's name as a fourth element (``["BROWN_BOOK", "inZone",
+    "PRIVATE_ZONE", "things are in the zone of their room"]``), an asserted one has three."""
+    facts = kb.facts(agent)
+    inferred = kb.inferences(agent, dynamic=True)
+    result: dict[str, list[list[str]]] = {}
+    for name, rows in facts.items():
+        rules = {(i.subject, i.relation, i.object): i.rule for i in inferred.get(name, [])}
+        found = {tuple(fact): [*fact, *([rules[tuple(fact)]] if tuple(fact) in rules else [])]
+                 for fact in rows}
+        for key, rule in rules.items():
+            found.setdefault(key, [*key, rule])
+        result[name] = [found[key] for key in sorted(found)]
+    return result
 
 
 def divergence_table(divergences: Sequence[Any]) -> str:

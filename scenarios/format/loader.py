@@ -26,6 +26,7 @@ from scenarios.errors import Problem, ScenarioError
 from scenarios.format.context import Context, LoaderConfig
 from scenarios.format.fields import Checker
 from scenarios.format.model import Scenario
+from scenarios.format.parse_rules import read_rules
 from scenarios.format.parse_script import read_beliefs, read_events, read_tasks
 from scenarios.format.parse_world import (
     read_agents,
@@ -39,8 +40,8 @@ from scenarios.format.yaml_lines import YEntry, YList, YMap, YNode, parse_yaml
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 SUFFIXES = (".yaml", ".yml")
-TOP_KEYS = ("name", "ontology", "namespace", "shapes", "rooms", "doors", "furniture", "objects",
-            "agents", "events", "beliefs", "tasks")
+TOP_KEYS = ("name", "ontology", "namespace", "rules", "shapes", "rooms", "doors", "furniture",
+            "objects", "agents", "events", "beliefs", "tasks")
 REQUIRED_KEYS = ("ontology", "rooms", "furniture", "objects", "agents")
 _IRI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:\S*[#/:]$")
 
@@ -153,6 +154,7 @@ def _build(checker: Checker, root: YNode, path: Path, display: str, domain: Doma
     domain = _domain(checker, top, path, display, domain)
     namespace = _namespace(checker, top, domain)
     ctx = Context(checker, domain, path.parent, config)
+    rules = read_rules(ctx, top.get("rules"), namespace)
     shapes = read_shapes(ctx, top.get("shapes"))
     rooms = read_rooms(ctx, top.get("rooms"))
     by_id = {room.id: room for room in rooms}
@@ -182,6 +184,7 @@ def _build(checker: Checker, root: YNode, path: Path, display: str, domain: Doma
         tasks=tuple(tasks),
         shapes=MappingProxyType(shapes),
         belief_lines=MappingProxyType(belief_lines),
+        rules=tuple(rules),
     )
 
 

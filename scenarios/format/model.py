@@ -19,6 +19,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from ontology.domain import Domain
+from ontology.rules.model import Rule
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -316,6 +317,8 @@ class Scenario:
         beliefs: injected initial beliefs of humans (``beliefs:``).
         belief_lines: ``(agent, object) -> line`` of each injected belief, for causes.
         shapes: default shapes per class (``shapes:``), applied along subclasses.
+        rules: the rules of the files under ``rules:`` (SPARQL CONSTRUCT), which the
+            knowledge base applies with the ontology's own (`ontology.rules`).
     """
 
     name: str
@@ -336,6 +339,7 @@ class Scenario:
     belief_lines: Mapping[tuple[str, str], int] = field(
         default_factory=lambda: MappingProxyType({})
     )
+    rules: tuple[Rule, ...] = ()
 
     @property
     def agents(self) -> tuple[AgentDef, ...]:

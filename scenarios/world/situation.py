@@ -94,7 +94,7 @@ class Situation:
     def __init__(self, scenario: Scenario, config: SituationConfig | None = None) -> None:
         self.scenario = scenario
         self.config = config or SituationConfig()
-        self.kb = KnowledgeBase(scenario.domain, self.config.kb)
+        self.kb = KnowledgeBase(scenario.domain, self.config.kb, rules=scenario.rules)
         self._add_individuals()
         self.reasoner = GeometricReasoner(self.kb, scene_spec(scenario), self.config.geometry)
         for obj in scenario.objects:

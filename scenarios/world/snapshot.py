@@ -9,7 +9,7 @@ millisecond, and a run's numbers do not depend on which worker ran which dialogu
 
 - **Knowledge base**, through its public API only: the robot's graph is compared with the
   snapshot and the changed subjects rewritten (`kb.update_robot`); every human subject changed
-  since the snapshot (tracked through `kb.subscribe`) gets its snapshot facts back
+  since the snapshot (tracked through `kb.on_belief_change`) gets its snapshot facts back
   (`kb.inject`, cause "simulation: reset"), or its withdrawal markers (`kb.withdraw`), or
   nothing (an empty update) when she held no belief. Provenance keeps the history (reset
   records included), which only the provenance graph sees.
@@ -20,7 +20,7 @@ millisecond, and a run's numbers do not depend on which worker ran which dialogu
   built, and tells its FCL reach model what the restore moved. Both parts go back to the same
   moment, which keeps them consistent: the reasoner writes only what differs from what it last
   wrote, so its record of what it wrote must describe the KB's graphs. The reasoner is restored
-  last, so that nothing the KB's reset notifies (`kb.subscribe`) stays queued in it.
+  last, so that nothing the KB's reset notifies (`kb.on_belief_change`) stays queued in it.
 
 tests/scenarios/world/test_execution.py checks that a restored situation answers every query as the
 snapshot did, tests/scenarios/simulation/test_runner.py that results do not depend on the number of
@@ -69,7 +69,7 @@ class WorldSnapshot:
                                      for s in sorted(kb.known_subjects(human) - set(facts))}
         self.reasoner = situation.reasoner.snapshot()
         self._touched: set[tuple[str, str]] = set()
-        self._unsubscribe: Callable[[], None] | None = kb.subscribe(self._note)
+        self._unsubscribe: Callable[[], None] | None = kb.on_belief_change(self._note)
 
     def _note(self, change: Any) -> None:
         self._touched.add((change.agent, change.subject))

@@ -96,7 +96,7 @@ def test_provenance_is_rdf_in_its_own_graph(world: KnowledgeBase) -> None:
 
 def test_subscribers_hear_each_human_change(world: KnowledgeBase) -> None:
     heard: list[BeliefChange] = []
-    unsubscribe = world.subscribe(heard.append)
+    unsubscribe = world.on_belief_change(heard.append)
     world.update_robot({"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)  # robot: silent
     world.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=2, cause="saw")
     world.perceive("ALICE", {"BROWN_BOOK": [("isOn", "BEDSIDE_TABLE")]}, step=3)  # unchanged
@@ -113,7 +113,7 @@ def test_subscribers_hear_each_human_change(world: KnowledgeBase) -> None:
 
 def test_callbacks_may_query_the_knowledge_base(world: KnowledgeBase) -> None:
     seen: list[list[tuple[str, str]]] = []
-    world.subscribe(lambda change: seen.append(world.facts_about(change.agent, change.subject)))
+    world.on_belief_change(lambda change: seen.append(world.facts_about(change.agent, change.subject)))
     world.tell("ALICE", {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
     assert seen == [[("isOn", "KITCHEN_TABLE")]]
 

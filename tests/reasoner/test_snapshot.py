@@ -47,7 +47,7 @@ class RecordingKB:
         self.writes: list[str] = []
         self._callbacks: list[Callable[[object], None]] = []
 
-    def subscribe(self, callback: Callable[[object], None]) -> Callable[[], None]:
+    def on_belief_change(self, callback: Callable[[object], None]) -> Callable[[], None]:
         self._callbacks.append(callback)
         return lambda: self._callbacks.remove(callback)
 
@@ -83,10 +83,10 @@ class SwitchableKB:
         self.real, self.scratch, self.target = real, scratch, real
         self.writes: list[str] = []
 
-    def subscribe(self, callback):
+    def on_belief_change(self, callback):
         if self.scratch is not None:
-            self.scratch.subscribe(callback)
-        return self.real.subscribe(callback)
+            self.scratch.on_belief_change(callback)
+        return self.real.on_belief_change(callback)
 
     def __getattr__(self, name):
         method = getattr(self.target, name)
