@@ -1043,15 +1043,18 @@ class KnowledgeBase:
             self._match_cache[key] = query
         return query
 
-    def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
+    def provenance(
+        self, agent: str, subject: str | None = None, inferred: bool = False
+    ) -> list[BeliefRecord]:
         """Why and when ``agent``'s beliefs (about ``subject``, or all) are what they are.
 
-        First the records of every change of a human's asserted beliefs, oldest first
-        (perceived, told, injected, withdrawn); then one record per fact of a dynamic property
-        or a domain relation the rules currently derive in the agent's graph (restatements
-        such as ``isAt`` are left out: `inferences` has them) (``how="inferred"``, the rule's name in ``rule``, the
-        fact in ``fact``, the premises' time as ``step``, the premises in ``cause``), by
-        subject and fact. The robot has only the latter.
+        The records of every change of a human's asserted beliefs, oldest first (perceived,
+        told, injected, withdrawn: the history, so the last record is the latest change).
+        With ``inferred``, then one record per fact the rules currently derive in the agent's
+        graph, of a dynamic property or a domain relation (restatements such as ``isAt`` are
+        left out: `inferences` has every derived fact): ``how="inferred"``, the rule's name in
+        ``rule``, the fact in ``fact``, the premises' time as ``step``, the premises in
+        ``cause``, by subject and fact. The robot has only the latter.
         """
         with self._lock:
             entry, graph = self._view(agent)
@@ -1063,6 +1066,8 @@ class KnowledgeBase:
                     name = self._names.name_of(s) or ""
                     found.append(BeliefRecord(entry.name, name, how_name(how), int(step or 0),
                                               cause or ""))
+            if not inferred:
+                return found
             for inference in self._inferences(graph, about.iri if about else None, True):
                 found.append(BeliefRecord(
                     entry.name, inference.subject, "inferred", inference.step,
