@@ -239,7 +239,8 @@ def reference_query(
     Args:
         spatial: the spatial relations compared.
         belief_predicates: predicates whose presence means the human holds a belief about
-            the subject (the spatial relations and ``bahis:withdrawnBelief``).
+            the subject (the knowledge base gives the digest: she asserted a compared fact;
+            a fact she only derived does not count).
         graphs: the humans' graphs (a VALUES block binds ``?g`` together with ``?p``); None
             leaves ``?g`` and ``?s`` to initial bindings, one pair at a time (one fixed
             text, parsed once: rdflib takes ~0.1 s to parse a new divergence query).
@@ -255,7 +256,8 @@ def reference_query(
     known = ", ".join(iri(k) for k in belief_predicates)
     hers = (
         f"{{ {block} GRAPH ?g {{ ?s ?p ?av }} "
-        f"FILTER NOT EXISTS {{ GRAPH {ROBOT} {{ ?s ?p ?av }} }} }}"
+        f"FILTER NOT EXISTS {{ GRAPH {ROBOT} {{ ?s ?p ?av }} }} "
+        f"FILTER EXISTS {{ GRAPH ?g {{ ?s ?k ?ko }} FILTER(?k IN ({known})) }} }}"
     )
     robots = (
         f"{{ {block} GRAPH {ROBOT} {{ ?s ?p ?rv }} "

@@ -253,7 +253,9 @@ class KnowledgeBase:
             derivations.load(graph, asserted, subject_steps)
             subjects = set(self._mirror.subjects(graph)) | set(engine.derived_subjects(graph))
             expected = {
-                s: with_digest(derivations.stored(graph, s), self._compared) for s in subjects
+                s: self._with_digest(graph, derivations.stored(graph, s),
+                                     derivations.asserted(graph, s))
+                for s in subjects
             }
             diff = self._mirror.diff(graph, expected)
             if diff.new:
@@ -444,12 +446,28 @@ class KnowledgeBase:
 
     def _diff(self, plan: Plan) -> Diff:
         """The store diff of a plan: its subjects' stored pairs with their digests."""
-        mirror, compared, graph = self._mirror, self._compared, plan.graph
-        desired = {
-            s: with_digest(pairs, compared, mirror.pairs(graph, s))
-            for s, pairs in plan.stored.items()
-        }
+        mirror, graph = self._mirror, plan.graph
+        desired = {}
+        for subject, pairs in plan.stored.items():
+            asserted = plan.asserted.get(subject)
+            if asserted is None:
+                asserted = self._derivations.asserted(graph, subject)
+            desired[subject] = self._with_digest(graph, pairs, asserted, mirror.pairs(graph, subject))
         return mirror.diff(graph, desired)
+
+    def _with_digest(
+        self,
+        graph: URIRef,
+        pairs: frozenset[Pair],
+        asserted: frozenset[Pair],
+        current: frozenset[Pair] = frozenset(),
+    ) -> frozenset[Pair]:
+        """A subject's stored pairs with its digest (`kb.updates.with_digest`). In a human's
+        graph only when she asserted a compared fact about it (``asserted``: its asserted
+        pairs): only then does she hold a belief about it, whatever else she derives."""
+        compared = self._compared
+        known = graph == GRAPH_ROBOT or any(p in compared for p, _ in asserted)
+        return with_digest(pairs, compared, current, known=known)
 
     def _commit(self, plan: Plan, diff: Diff, step: int) -> None:
         """Records a plan and its diff once the store has applied them, and queues the
@@ -873,14 +891,16 @@ class KnowledgeBase:
             return sorted(self._relation_name(o) for _, o in rows)
 
     def known_subjects(self, agent: str) -> set[str]:
-        """Things the agent holds a belief about: a spatial fact or a withdrawal marker.
+        """Things the agent holds a belief about: she asserted (perceived, was told, was
+        injected) a spatial fact about it, or withdrew one (the subjects with a digest).
 
         An object a human never perceived (nor was told or injected about) is not among them,
-        and is therefore never a divergence.
+        and is therefore never a divergence; nor is one she only derived something about
+        (the symmetric ``isNextTo`` of a book she saw beside it).
         """
         with self._lock:
             _, graph = self._view(agent)
-            rows = bound(self._backend.select(known_subjects(graph, sorted(self._compared))))
+            rows = bound(self._backend.select(known_subjects(graph, [DIGEST])))
             return {self._names.name_of(s) for (s,) in rows}
 
     def revision(self, agent: str | None = None) -> Revision:
@@ -980,10 +1000,10 @@ class KnowledgeBase:
         return self._reference_query(graphs)
 
     def _reference_query(self, graphs: list[str] | None = None) -> str:
-        """The rdflib plan (`kb.divergence.reference_query`): a belief is any spatial fact or
-        a withdrawal marker; None: one pair given as initial bindings."""
-        spatial = self._spatial_iris()
-        return reference_query(spatial, [*spatial, WITHDRAWN], graphs=graphs)
+        """The rdflib plan (`kb.divergence.reference_query`): she holds a belief about the
+        subjects with a digest (an asserted compared fact); None: one pair given as initial
+        bindings."""
+        return reference_query(self._spatial_iris(), [DIGEST], graphs=graphs)
 
     def _spatial_iris(self) -> list[URIRef]:
         """The properties divergence compares: every dynamic one (`Program.dynamic`)."""

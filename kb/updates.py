@@ -60,10 +60,16 @@ def withdrawn(current: frozenset[Pair], spatial: frozenset[URIRef]) -> frozenset
 
 
 def with_digest(
-    pairs: Iterable[Pair], compared: frozenset[URIRef], current: frozenset[Pair] = frozenset()
+    pairs: Iterable[Pair],
+    compared: frozenset[URIRef],
+    current: frozenset[Pair] = frozenset(),
+    known: bool = True,
 ) -> frozenset[Pair]:
     """``pairs`` with their digest: any old digest pair replaced by the hash of the compared
-    pairs (those whose predicate is in ``compared``), or none when there is nothing compared.
+    pairs (those whose predicate is in ``compared``), or none when there is nothing compared
+    or the subject is not ``known`` (in a human's graph: she asserted no compared fact about
+    it, she only derived some: deriving that the red book is next to the brown one is not
+    holding a belief about where the red book is).
 
     ``current`` (the stored pairs of the subject) is returned as it is when it holds exactly
     ``pairs`` and a digest: on the perception path most subjects did not change, and need no
@@ -76,13 +82,13 @@ def with_digest(
     mirror, the diffs and both stores handle it like any other object.
     """
     pairs = frozenset(pairs)
-    if len(current) == len(pairs) + 1:
+    if known and len(current) == len(pairs) + 1:
         extra = current - pairs
         if len(extra) == 1 and next(iter(extra))[0] == DIGEST:
             return current
     kept = {pair for pair in pairs if pair[0] != DIGEST}
     lines = sorted(f"<{p}> <{o}>" for p, o in kept if p in compared)
-    if lines:
+    if lines and known:
         digest = hashlib.blake2b("\n".join(lines).encode(), digest_size=16).hexdigest()
         kept.add((DIGEST, URIRef(DIGEST_PREFIX + digest)))
     return frozenset(kept)

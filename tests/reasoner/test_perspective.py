@@ -17,9 +17,13 @@ CLASSES = {
 def rows(kb, agent):
     """Her divergences as ``{(subject, property, side, value)}``, side "robot" or "agent": how
     the knowledge base pairs the values of a non-functional relation into rows is its own
-    business (kb.divergence)."""
+    business (kb.divergence). Only the spatial relations the reasoner computes: what the
+    ontology's rules derive from them (the flat's zones) is not the reasoner's business."""
     found = set()
+    spatial = {r.name for r in kb.domain.spatial_relations}
     for d in kb.divergences(agent):
+        if d.property not in spatial:
+            continue
         if d.robot_value is not None:
             found.add((d.subject, d.property, "robot", d.robot_value))
         if d.agent_value is not None:
