@@ -13,6 +13,12 @@ from kb.divergence import landmark_category, pair_values
 from ontology.domain import Domain, Kind
 
 
+def zoned(world: KnowledgeBase) -> bool:
+    """Whether the domain has the flat's zone rule (SWRL: what is in a room is in the room's
+    zone), so that divergence also reports the derived ``inZone`` where the rooms differ."""
+    return any(rule.name == "things are in the zone of their room" for rule in world.domain.rules)
+
+
 def declare(kb: KnowledgeBase, name: str, cls: str) -> None:
     """Declares a thing unless the domain already does (flat declares KITCHEN_CUPBOARD)."""
     if name not in kb.individuals():
@@ -27,9 +33,10 @@ def test_a_box_in_the_bedroom_moved_into_the_cupboard_in_the_kitchen(
     world.perceive("ALICE", {"BLUE_MUG": [("isIn", "TOY_BOX"), ("isIn", "BEDROOM")]}, step=1)
     world.update_robot({"BLUE_MUG": [("isIn", "KITCHEN_CUPBOARD"), ("isIn", "KITCHEN")]}, step=2)
     expected = [
+        Divergence("ALICE", "BLUE_MUG", "inZone", "SHARED_ZONE", "PRIVATE_ZONE"),  # derived
         Divergence("ALICE", "BLUE_MUG", "isIn", "KITCHEN", "BEDROOM"),  # room with room
         Divergence("ALICE", "BLUE_MUG", "isIn", "KITCHEN_CUPBOARD", "TOY_BOX"),  # container
-    ]
+    ][0 if zoned(world) else 1:]
     assert world.divergences() == expected
     assert world.divergences(fresh=True) == expected
 

@@ -4,6 +4,12 @@ from __future__ import annotations
 
 from kb import Divergence, KnowledgeBase
 
+
+def zoned(world: KnowledgeBase) -> bool:
+    """Whether the domain has the flat's zone rule (SWRL: what is in a room is in the room's
+    zone), so that divergence also reports the derived ``inZone`` where the rooms differ."""
+    return any(rule.name == "things are in the zone of their room" for rule in world.domain.rules)
+
 ON_BEDSIDE = [("isOn", "BEDSIDE_TABLE"), ("isIn", "BEDROOM")]
 ON_KITCHEN = [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")]
 
@@ -44,9 +50,10 @@ def test_one_row_per_relation_with_both_values(any_world: KnowledgeBase) -> None
     world = any_world
     play(world)
     assert world.divergences("ALICE") == [
+        Divergence("ALICE", "BROWN_BOOK", "inZone", "SHARED_ZONE", "PRIVATE_ZONE"),  # derived
         Divergence("ALICE", "BROWN_BOOK", "isIn", "KITCHEN", "BEDROOM"),
         Divergence("ALICE", "BROWN_BOOK", "isOn", "KITCHEN_TABLE", "BEDSIDE_TABLE"),
-    ]
+    ][0 if zoned(world) else 1:]
     assert world.divergences("ALICE", fresh=True) == world.divergences("ALICE")
 
 
@@ -72,9 +79,10 @@ def test_withdrawal_gives_agent_value_none(any_world: KnowledgeBase) -> None:
     assert world.withdrawn_relations("ALICE", "BROWN_BOOK") == ["isIn", "isOn"]
     assert "BROWN_BOOK" in world.known_subjects("ALICE")
     assert world.divergences("ALICE") == [
+        Divergence("ALICE", "BROWN_BOOK", "inZone", "SHARED_ZONE", None),  # derived
         Divergence("ALICE", "BROWN_BOOK", "isIn", "KITCHEN", None),
         Divergence("ALICE", "BROWN_BOOK", "isOn", "KITCHEN_TABLE", None),
-    ]
+    ][0 if zoned(world) else 1:]
     assert world.divergences("ALICE")[0].as_dict()["agent_value"] is None
     assert not world.withdraw("ALICE", "BROWN_BOOK", step=6)  # nothing left to withdraw
 
