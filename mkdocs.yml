@@ -23,6 +23,7 @@ nav:
       - Scenario format: scenario-format.md
       - Ontology conventions: ontology.md
       - How beliefs are computed: beliefs.md
+      - Rules and subscriptions: rules.md
       - The experiment and report.md: experiment.md
       - Speech in and out: speech.md
   - Reference:

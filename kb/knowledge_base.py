@@ -55,15 +55,14 @@ from kb.records import BeliefChange, BeliefRecord, Fact, How, Inference, Revisio
 from kb.rules import Derivations, Plan, Program, RuleEngine, domain_rules
 from kb.rules.index import Triple
 from kb.rules.subscriptions import Event, Hub, On, all_solutions, deliver, rendered
-from ontology.rules import read_pattern
 from kb.stores import Backend, ClosedBackend, Quad, Row, bound, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
+    Diff,
     FactsInput,
     GraphMirror,
     Pair,
-    Diff,
     check_cause,
     check_step,
     resolve_facts,
@@ -71,6 +70,7 @@ from kb.updates import (
     withdrawn,
 )
 from ontology.domain import Domain, Kind, Words
+from ontology.rules import read_pattern
 from ontology.rules.model import Rule
 from ontology.vocabulary import (
     AGENT_GRAPH_PREFIX,
@@ -216,7 +216,8 @@ class KnowledgeBase:
 
     def _agent_graphs(self) -> dict[URIRef, URIRef]:
         """graph -> agent IRI, for the robot and every human."""
-        found = {GRAPH_ROBOT: e.iri for e in self._names.agents(ROBOT)}
+        robots = self._names.agents(ROBOT)
+        found = {GRAPH_ROBOT: robots[0].iri} if robots else {}
         found.update({agent_graph(e.name): e.iri for e in self._names.agents(HUMAN)})
         return found
 
@@ -437,7 +438,8 @@ class KnowledgeBase:
         triples = [(s, p, o) for s, p, o, _ in quads]
         derived, plans = self._derivations.add_static(triples, self._agent_graphs())
         diffs = [self._diff(plan) for plan in plans]
-        removed = [q for d in diffs for q in d.removed] + [q for p in plans for q in p.marks_removed]
+        removed = [q for d in diffs for q in d.removed]
+        removed += [q for p in plans for q in p.marks_removed]
         added = [*quads, *derived, *(q for d in diffs for q in d.added),
                  *(q for p in plans for q in p.marks_added)]
         self._backend.apply(removed, added)
@@ -452,7 +454,8 @@ class KnowledgeBase:
             asserted = plan.asserted.get(subject)
             if asserted is None:
                 asserted = self._derivations.asserted(graph, subject)
-            desired[subject] = self._with_digest(graph, pairs, asserted, mirror.pairs(graph, subject))
+            current = mirror.pairs(graph, subject)
+            desired[subject] = self._with_digest(graph, pairs, asserted, current)
         return mirror.diff(graph, desired)
 
     def _with_digest(

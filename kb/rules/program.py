@@ -48,14 +48,15 @@ def _order(atoms: Iterable[Atom], known: set[str]) -> tuple[Atom, ...]:
     """Join order: repeatedly the atom with the most positions bound (constants count)."""
     todo, order, known = list(atoms), [], set(known)
     while todo:
-        def score(atom: Atom) -> int:
-            return sum(1 for t in (atom.subject, atom.object)
-                       if not isinstance(t, Var) or t.name in known)
-        best = max(todo, key=score)
+        best = max(todo, key=lambda atom: _bound_positions(atom, known))
         todo.remove(best)
         order.append(best)
         known |= best.variables()
     return tuple(order)
+
+
+def _bound_positions(atom: Atom, known: set[str]) -> int:
+    return sum(1 for t in (atom.subject, atom.object) if not isinstance(t, Var) or t.name in known)
 
 
 class Program:

@@ -168,8 +168,9 @@ class Hub:
     """Every subscription of a knowledge base, and the events waiting to be delivered.
 
     Events are collected while the knowledge base writes (under its lock) and delivered
-    after the write (`take`, then `deliver` each), outside the lock, in the order they happened: a callback may
-    query the knowledge base, or write to it (its own events follow).
+    after the write (`take`, then `deliver` each), outside the lock, in the order they
+    happened: a callback may query the knowledge base, or write to it (its own events
+    follow).
     """
 
     def __init__(self) -> None:

@@ -199,7 +199,9 @@ def _operand(node: object) -> Term:
     raise _Unsupported("a FILTER comparison takes variables, IRIs or literals")
 
 
-def read_pattern(text: str, prefixes: Mapping[str, str]) -> tuple[tuple[Atom, ...], tuple[Test, ...]]:
+def read_pattern(
+    text: str, prefixes: Mapping[str, str]
+) -> tuple[tuple[Atom, ...], tuple[Test, ...]]:
     """A basic graph pattern (``?x oro:isOn ?t . ?t a ex:Table``, FILTER comparisons allowed)
     as atoms and tests; a pattern that is not one raises a one-line `RuleError`."""
     try:

@@ -8,7 +8,8 @@ rule's predicate costs nothing (`kb.rules`).
 
 >>> from rdflib import URIRef
 >>> x, y = Var("x"), Var("y")
->>> rule = Rule("isOn implies isAt", (Atom(x, URIRef("urn:on"), y),), (Atom(x, URIRef("urn:at"), y),))
+>>> on, at = URIRef("urn:on"), URIRef("urn:at")
+>>> rule = Rule("isOn implies isAt", (Atom(x, on, y),), (Atom(x, at, y),))
 >>> rule.variables()
 frozenset({'x', 'y'})
 """

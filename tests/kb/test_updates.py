@@ -113,7 +113,9 @@ def test_subscribers_hear_each_human_change(world: KnowledgeBase) -> None:
 
 def test_callbacks_may_query_the_knowledge_base(world: KnowledgeBase) -> None:
     seen: list[list[tuple[str, str]]] = []
-    world.on_belief_change(lambda change: seen.append(world.facts_about(change.agent, change.subject)))
+    world.on_belief_change(
+        lambda change: seen.append(world.facts_about(change.agent, change.subject))
+    )
     world.tell("ALICE", {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
     assert seen == [[("isOn", "KITCHEN_TABLE")]]
 
