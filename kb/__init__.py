@@ -9,9 +9,13 @@ Design decisions (see each module for the why):
   ``urn:bahis:graph:agent:ID``, and ``urn:bahis:graph:provenance`` (``bahis:BeliefRecord``
   nodes). Every query names its graphs; the default graph stays empty.
 - No entailment at query time, materialisation at write time: each individual is typed with
-  its class and all its ancestors (matching "a book" also finds novels), and each dynamic fact
-  is also written with its super-properties (``isOn``/``isIn`` -> ``oro:isAt``), so raw SPARQL
-  users get RDFS answers. `facts` and `divergences` report only the domain's relations.
+  its class and all its ancestors (matching "a book" also finds novels), and what the rules
+  derive from each agent's facts is written into that agent's graph (`kb.rules`: OWL 2 RL
+  axioms such as ``isOn``/``isIn`` -> ``oro:isAt``, SWRL, CONSTRUCT files), maintained
+  incrementally with truth maintenance, so raw SPARQL users get the derived answers. `facts`
+  reports the domain's relations, `divergences` every dynamic property, derived ones included.
+- Subscriptions (`KnowledgeBase.subscribe`): basic graph patterns over one agent's graph,
+  evaluated from each update's change; the built-in ``"divergence"`` one.
 - Writes are diffs against a mirror of the dynamic graphs: only changed triples are written
   (one transaction), unchanged beliefs record no provenance and notify nobody.
 - Divergences are kept per (human, subject) and refreshed by one SPARQL query over what
@@ -34,7 +38,8 @@ from kb.divergence import Divergence
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.knowledge_base import KnowledgeBase
 from kb.matching import Description, MatchSide
-from kb.records import BeliefChange, BeliefRecord, Fact, Revision
+from kb.records import BeliefChange, BeliefRecord, Fact, Inference, Revision
+from kb.rules.subscriptions import Event
 from kb.stores import STORES
 
 __all__ = [
@@ -43,7 +48,9 @@ __all__ = [
     "BeliefRecord",
     "Description",
     "Divergence",
+    "Event",
     "Fact",
+    "Inference",
     "KBConfig",
     "KnowledgeBase",
     "KnowledgeBaseError",

@@ -21,6 +21,7 @@ from ontology.errors import (
     BahisError,
     OntologyError,
     OntologyFileError,
+    RuleError,
     UnknownNameError,
     did_you_mean,
 )
@@ -46,6 +47,7 @@ __all__ = [
     "OntologyFileError",
     "Problem",
     "Relation",
+    "RuleError",
     "Severity",
     "UnknownNameError",
     "Words",
