@@ -10,45 +10,49 @@ whose facts changed, which is what the knowledge base is written with (cheap upd
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.layout import Layout
 from reasoner.relations import (
-    container_matrix,
-    next_to_matrix,
+    Arrangement,
+    Placement,
+    container_pairs,
+    next_to_pairs,
     pick_container,
     pick_room,
     pick_support,
-    support_matrix,
+    support_pairs,
 )
-from reasoner.snapshot import frozen_copy
+from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_MAP, restorable, saved_as
 
-Fact = tuple[str, str]
-"""A (relation, object) pair about a subject, e.g. ("isOn", "KITCHEN_TABLE")."""
-
-
-@dataclass(frozen=True, eq=False, repr=False)
-class FactState:
-    """A `FactModel`'s state, from `FactModel.snapshot` (read-only arrays, immutable sets)."""
-
-    support: np.ndarray
-    container: np.ndarray
-    room: np.ndarray
-    next_to: tuple[frozenset[int], ...]
-    facts: tuple[tuple[Fact, ...], ...]
-    started: bool
+RelationPair = tuple[str, str]
+"""What a subject is related to: a (relation, object) pair, e.g. ("isOn", "KITCHEN_TABLE"); the
+subject is given by where the pair is kept (the knowledge base's `kb.Fact` is the whole
+(subject, relation, object) triple)."""
 
 
+@restorable
 class FactModel:
     """Facts of every present body of a world, by body index.
 
     Args:
         layout: the bodies' constants.
         config: the thresholds.
+
+    The incremental refresh depends on the current support, container, room and neighbour
+    sets as much as on the poses, so all of them are saved with the facts.
     """
+
+    layout: Layout = saved_as(CONSTANT)
+    config: GeometryConfig = saved_as(CONSTANT)
+    support: np.ndarray = saved_as(ARRAY)  # (N,) the body each rests on, -1 for none
+    container: np.ndarray = saved_as(ARRAY)  # (N,) its innermost container, -1 for none
+    room: np.ndarray = saved_as(ARRAY)  # (N,) its room (index into layout.room_names), -1
+    next_to: dict[int, set[int]] = saved_as(SET_MAP)  # only bodies that have neighbours
+    facts: list[tuple[RelationPair, ...]] = saved_as(LIST)
+    started: bool = saved_as(KEEP)
 
     def __init__(self, layout: Layout, config: GeometryConfig) -> None:
         self.layout = layout
@@ -57,9 +61,9 @@ class FactModel:
         self.support = np.full(n, -1)
         self.container = np.full(n, -1)
         self.room = np.full(n, -1)
-        self.next_to: list[set[int]] = [set() for _ in range(n)]
-        self.facts: list[tuple[Fact, ...]] = [() for _ in range(n)]
-        self._started = False
+        self.next_to = {}
+        self.facts = [()] * n
+        self.started = False
 
     def refresh(self, pose: np.ndarray, present: np.ndarray,
                 changed: Iterable[int] | None = None) -> set[int]:
@@ -69,9 +73,9 @@ class FactModel:
             The indices of the subjects whose facts changed.
         """
         layout = self.layout
-        if changed is None or not self._started:
+        if changed is None or not self.started:
             affected = np.arange(len(layout))
-            self._started = True
+            self.started = True
         else:
             moved = np.array(sorted(set(changed)), dtype=int)
             if len(moved) == 0:
@@ -80,31 +84,31 @@ class FactModel:
         if len(affected) == 0:
             return set()
         touched = set(affected.tolist())
+        world = Arrangement(layout, pose, present)
         live = affected[present[affected]]
         self.support[affected] = -1
         self.container[affected] = -1
         self.room[affected] = -1
         if len(live):
-            self.support[live] = pick_support(layout, pose, present, live, self.config)
-            self.container[live] = pick_container(layout, pose, present, live)
-            self.room[live] = pick_room(layout, pose, live)
-        near = (next_to_matrix(layout, pose, present, live, self.support, self.container,
-                               self.room, self.config)
-                if len(live) else np.zeros((0, len(layout)), dtype=bool))
-        new_sets = {int(i): set() for i in affected}
-        for row, i in enumerate(live.tolist()):
-            new_sets[i] = set(np.flatnonzero(near[row]).tolist())
+            self.support[live] = pick_support(world, live, self.config)
+            self.container[live] = pick_container(world, live)
+            self.room[live] = pick_room(world, live)
+        new_sets: dict[int, set[int]] = {int(i): set() for i in affected}
+        near, neighbour = next_to_pairs(world, live, self.placement, self.config)
+        for i, j in zip(near.tolist(), neighbour.tolist(), strict=True):
+            new_sets[i].add(j)
         for i, new in new_sets.items():
-            old = self.next_to[i]
+            old = self.next_to.pop(i, set())
             for j in new - old:
                 if j not in new_sets and layout.is_object[j]:
-                    self.next_to[j].add(i)
+                    self.next_to.setdefault(j, set()).add(i)
                     touched.add(j)
             for j in old - new:
                 if j not in new_sets:
-                    self.next_to[j].discard(i)
+                    self._forget_neighbour(j, i)
                     touched.add(j)
-            self.next_to[i] = new
+            if new:
+                self.next_to[i] = new
         changed_subjects = set()
         for i in touched:
             facts = self._facts_of(i, present)
@@ -113,21 +117,12 @@ class FactModel:
                 changed_subjects.add(i)
         return changed_subjects
 
-    def snapshot(self) -> FactState:
-        """Its whole state: the incremental refresh depends on the current support, container,
-        room and neighbour sets as much as on the poses, so all of them are kept."""
-        return FactState(frozen_copy(self.support), frozen_copy(self.container),
-                         frozen_copy(self.room), tuple(frozenset(s) for s in self.next_to),
-                         tuple(self.facts), self._started)
-
-    def restore(self, state: FactState) -> None:
-        """Back to a `snapshot` (arrays copied in place: callers may hold them)."""
-        np.copyto(self.support, state.support)
-        np.copyto(self.container, state.container)
-        np.copyto(self.room, state.room)
-        self.next_to = [set(s) for s in state.next_to]
-        self.facts = list(state.facts)
-        self._started = state.started
+    def _forget_neighbour(self, i: int, j: int) -> None:
+        neighbours = self.next_to.get(i)
+        if neighbours is not None:
+            neighbours.discard(j)
+            if not neighbours:
+                del self.next_to[i]
 
     def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
         layout = self.layout
@@ -135,30 +130,36 @@ class FactModel:
         refer = np.isin(self.support, moved) | np.isin(self.container, moved)
         affected.update(np.flatnonzero(refer).tolist())
         for i in moved.tolist():
-            affected.update(self.next_to[i])
+            affected.update(self.next_to.get(i, ()))
         candidates = np.flatnonzero(present & layout.is_object)
         if len(candidates):
-            comes_under = support_matrix(layout, pose, present, candidates, moved, self.config)
-            affected.update(candidates[comes_under.any(axis=1)].tolist())
+            world = Arrangement(layout, pose, present)
+            comes_under, _ = support_pairs(world, candidates, moved, self.config)
+            affected.update(candidates[comes_under].tolist())
             boxes = moved[layout.container[moved]]
             if len(boxes):
-                holds = container_matrix(layout, pose, present, candidates, boxes)
-                affected.update(candidates[holds.any(axis=1)].tolist())
+                held, _ = container_pairs(world, candidates, boxes)
+                affected.update(candidates[held].tolist())
         return np.array(sorted(affected), dtype=int)
 
-    def _facts_of(self, i: int, present: np.ndarray) -> tuple[Fact, ...]:
+    def _facts_of(self, i: int, present: np.ndarray) -> tuple[RelationPair, ...]:
         if not present[i]:
             return ()
         names = self.layout.names
-        facts: list[Fact] = []
+        facts: list[RelationPair] = []
         if self.support[i] >= 0:
             facts.append(("isOn", names[self.support[i]]))
         if self.container[i] >= 0:
             facts.append(("isIn", names[self.container[i]]))
         if self.room[i] >= 0:
             facts.append(("isIn", self.layout.room_names[self.room[i]]))
-        facts.extend(("isNextTo", names[j]) for j in self.next_to[i])
+        facts.extend(("isNextTo", names[j]) for j in self.next_to.get(i, ()))
         return tuple(sorted(facts))
+
+    @property
+    def placement(self) -> Placement:
+        """Where every body is held now (views of the live arrays, not copies)."""
+        return Placement(self.support, self.container, self.room)
 
     def dependents(self, i: int) -> list[int]:
         """Bodies resting on or contained in body ``i``, recursively (what moves with it)."""

@@ -10,30 +10,28 @@ she withdraws) are taken by the reasoner, which sees the true scene; this class 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable
 
 import numpy as np
 
 from reasoner.config import GeometryConfig
-from reasoner.facts import Fact, FactModel, FactState
+from reasoner.facts import FactModel, RelationPair
 from reasoner.layout import Layout
-from reasoner.snapshot import frozen_copy
+from reasoner.restorable import (
+    ARRAY,
+    CONSTANT,
+    MAPPING,
+    SET,
+    STATE,
+    Saved,
+    restorable,
+    restore_state,
+    save_state,
+    saved_as,
+)
 
 
-@dataclass(frozen=True, eq=False, repr=False)
-class WorldState:
-    """A `BelievedWorld`'s state, from `BelievedWorld.snapshot`."""
-
-    pose: np.ndarray
-    present: np.ndarray
-    known_furniture: np.ndarray
-    model: FactState
-    written: Mapping[int, tuple[Fact, ...]]
-    changed: frozenset[int]
-    unwritten: frozenset[int]
-
-
+@restorable
 class BelievedWorld:
     """Believed poses and facts of one human.
 
@@ -42,22 +40,40 @@ class BelievedWorld:
         layout: the bodies' constants.
         true_pose: the true poses ``(N, 4)`` at the start (furniture is taken from it).
         config: the thresholds.
+        furniture_facts: the saved facts of a world holding only the furniture at
+            ``true_pose`` (`furniture_only`): every human starts from them, so they are
+            computed once.
+
+    What was last written to her graph and what is still to be refreshed or written are part
+    of her state: without them, the first update after a restore would write (or skip) other
+    subjects than the first time.
     """
 
-    def __init__(self, name: str, layout: Layout, true_pose: np.ndarray,
-                 config: GeometryConfig) -> None:
+    name: str = saved_as(CONSTANT)
+    layout: Layout = saved_as(CONSTANT)
+    config: GeometryConfig = saved_as(CONSTANT)
+    pose: np.ndarray = saved_as(ARRAY)  # (N, 4) her believed poses (furniture: the true ones)
+    present: np.ndarray = saved_as(ARRAY)  # (N,) in her world: furniture, believed objects
+    known_furniture: np.ndarray = saved_as(ARRAY)  # (N,) furniture she perceived or was told
+    model: FactModel = saved_as(STATE)
+    written: dict[int, tuple[RelationPair, ...]] = saved_as(MAPPING)
+    """Her facts as last written to the knowledge base, by subject."""
+    _changed: set[int] = saved_as(SET)  # moved or withdrawn since the last refresh
+    _unwritten: set[int] = saved_as(SET)  # facts changed since the last hand-over
+
+    def __init__(self, name: str, layout: Layout, true_pose: np.ndarray, config: GeometryConfig,
+                 furniture_facts: Saved) -> None:
         self.name = name
         self.layout = layout
         self.config = config
         self.pose = true_pose.copy()
-        self.present = ~layout.is_object.copy()
+        self.present = ~layout.is_object
         self.model = FactModel(layout, config)
-        self.model.refresh(self.pose, self.present)
-        self.written: dict[int, tuple[tuple[str, str], ...]] = {}
-        """Her facts as last written to the knowledge base, by subject."""
+        restore_state(self.model, furniture_facts)
+        self.written = {}
         self.known_furniture = np.zeros(len(layout), dtype=bool)
-        self._changed: set[int] = set()
-        self._unwritten: set[int] = set()
+        self._changed = set()
+        self._unwritten = set()
 
     def believes(self) -> np.ndarray:
         """Indices of the objects she holds a believed pose for."""
@@ -112,28 +128,17 @@ class BelievedWorld:
         subjects, self._unwritten = self._unwritten, set()
         return subjects
 
-    def facts(self, i: int) -> tuple[tuple[str, str], ...]:
+    def facts(self, i: int) -> tuple[RelationPair, ...]:
         """Her current facts about body ``i``."""
         return self.model.facts[i]
 
-    def snapshot(self) -> WorldState:
-        """Her whole believed world, with what was last written to her graph and what is still
-        to be refreshed or written: without those, the first update after a restore would
-        write (or skip) other subjects than the first time."""
-        return WorldState(frozen_copy(self.pose), frozen_copy(self.present),
-                          frozen_copy(self.known_furniture), self.model.snapshot(),
-                          dict(self.written), frozenset(self._changed),
-                          frozenset(self._unwritten))
 
-    def restore(self, state: WorldState) -> None:
-        """Back to a `snapshot`."""
-        np.copyto(self.pose, state.pose)
-        np.copyto(self.present, state.present)
-        np.copyto(self.known_furniture, state.known_furniture)
-        self.model.restore(state.model)
-        self.written = dict(state.written)
-        self._changed = set(state.changed)
-        self._unwritten = set(state.unwritten)
+def furniture_only(layout: Layout, true_pose: np.ndarray, config: GeometryConfig) -> Saved:
+    """The saved facts of a world that holds the furniture at its true pose and no object:
+    where every human's world starts."""
+    model = FactModel(layout, config)
+    model.refresh(true_pose, ~layout.is_object)
+    return save_state(model)
 
 
 def _apply_rigid(pose: np.ndarray, indices: list[int], old: np.ndarray, new: np.ndarray) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 import trimesh
 
 from reasoner.config import GeometryConfig
+from reasoner.shapes import Shape
 from reasoner.spec import BodySpec, DoorSpec, RoomSpec
 from reasoner.walls import WallBox, generate_walls
 
@@ -40,6 +41,23 @@ class TriangleSoup:
     def to_trimesh(self) -> trimesh.Trimesh:
         """A trimesh view (no processing: face order must match ``face_body``)."""
         return trimesh.Trimesh(self.vertices, self.faces, process=False)
+
+
+_BOX_CORNERS = np.array([[0, 0, 0], [0, 0, 1], [0, 1, 0], [0, 1, 1], [1, 0, 0], [1, 0, 1],
+                         [1, 1, 0], [1, 1, 1]], dtype=float)
+_BOX_FACES = np.array([[1, 3, 0], [4, 1, 0], [0, 3, 2], [2, 4, 0], [1, 7, 3], [5, 1, 4], [5, 7, 1],
+                       [3, 7, 2], [6, 4, 2], [2, 7, 6], [6, 5, 4], [7, 5, 6]], dtype=np.int64)
+"""trimesh.creation.box's corners and triangles, in its order."""
+
+
+def box_soup(centres: np.ndarray, sizes: np.ndarray) -> TriangleSoup:
+    """Axis-aligned boxes ``(B, 3)`` centres and sides as one soup of walls and floors: the
+    triangles trimesh.creation.box would make, bit for bit, but for all boxes at once (a
+    trimesh per box took 1.6 s for the 1,200 walls and floors of 100 rooms)."""
+    corners = (_BOX_CORNERS - 0.5)[None, :, :] * sizes[:, None, :] + centres[:, None, :]
+    faces = _BOX_FACES[None, :, :] + 8 * np.arange(len(centres))[:, None, None]
+    return TriangleSoup(corners.reshape(-1, 3), faces.reshape(-1, 3),
+                        np.full(12 * len(centres), STRUCTURE, dtype=int))
 
 
 class _Group:
@@ -87,28 +105,25 @@ class SceneGeometry:
         self.walls: list[WallBox] = generate_walls(
             rooms, doors, config.wall_thickness, config.door_height_m, config.wall_height_m
         )
-        structure = [trimesh.creation.box(extents=w.size,
-                                          transform=trimesh.transformations.translation_matrix(
-                                              w.centre)) for w in self.walls]
+        boxes = [(w.centre, w.size) for w in self.walls]
         for room in rooms:
             size = (room.max_xy[0] - room.min_xy[0], room.max_xy[1] - room.min_xy[1],
                     config.floor_thickness_m)
-            centre = (*room.centre, -config.floor_thickness_m / 2)
-            structure.append(trimesh.creation.box(
-                extents=size, transform=trimesh.transformations.translation_matrix(centre)))
-        merged = trimesh.util.concatenate(structure)
-        self.structure = TriangleSoup(
-            np.asarray(merged.vertices, dtype=float), np.asarray(merged.faces, dtype=np.int64),
-            np.full(len(merged.faces), STRUCTURE, dtype=int),
-        )
-        self._meshes: dict[tuple[int, bool], trimesh.Trimesh] = {}
+            boxes.append(((*room.centre, -config.floor_thickness_m / 2), size))
+        self.structure = box_soup(np.array([c for c, _ in boxes], dtype=float).reshape(-1, 3),
+                                  np.array([s for _, s in boxes], dtype=float).reshape(-1, 3))
+        self._meshes: dict[tuple[Shape, bool], trimesh.Trimesh] = {}
         self._everything: tuple[tuple[bool, ...], _Group] | None = None
 
     def _mesh(self, i: int, open_: bool) -> trimesh.Trimesh:
-        key = (i, open_)
-        if key not in self._meshes:
-            self._meshes[key] = self.bodies[i].shape.local_mesh(open_top=open_)
-        return self._meshes[key]
+        """Body ``i``'s local mesh, open or closed. Built once per distinct shape, not per body
+        (never changed afterwards): a kitchen's thousands of cups share three meshes, where
+        building one per body took 3 ms each (10 s at 3,000 objects)."""
+        key = (self.bodies[i].shape, open_)
+        mesh = self._meshes.get(key)
+        if mesh is None:
+            mesh = self._meshes[key] = key[0].local_mesh(open_top=open_)
+        return mesh
 
     def soup(self, members: Sequence[int], pose: np.ndarray, open_: np.ndarray,
              structure: bool = False) -> TriangleSoup:
