@@ -72,6 +72,7 @@ class Names:
         self._by_name: dict[str, Individual] = {}
         self._by_iri: dict[str, str] = {}
         self._by_upper: dict[str, str] = {}
+        self._agents: dict[str, dict[str, Individual]] = {}  # kind -> name -> entry
 
     def __contains__(self, name: object) -> bool:
         return name in self._by_name
@@ -81,6 +82,11 @@ class Names:
 
     def add(self, individual: Individual) -> None:
         """Adds or replaces an entry."""
+        before = self._by_name.get(individual.name)
+        if before is not None and before.agent is not None:
+            self._agents[before.agent].pop(before.name, None)
+        if individual.agent is not None:
+            self._agents.setdefault(individual.agent, {})[individual.name] = individual
         self._by_name[individual.name] = individual
         self._by_iri[str(individual.iri)] = individual.name
         self._by_upper.setdefault(individual.name.upper(), individual.name)
@@ -132,7 +138,8 @@ class Names:
 
     def agents(self, kind: str) -> list[Individual]:
         """Agents of one kind, sorted by name."""
-        return sorted((e for e in self._by_name.values() if e.agent == kind), key=lambda e: e.name)
+        found = self._agents.get(kind)
+        return sorted(found.values(), key=lambda e: e.name) if found else []
 
     def of_kind(self, kind: Kind | None) -> list[str]:
         """Sorted names of things (agents only when ``kind`` is HUMAN/ROBOT) of a category."""

@@ -14,13 +14,15 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from rdflib import Literal, URIRef
+from rdflib import RDF, Literal, URIRef
 from rdflib.term import Node
 
 from kb.rules.index import Triple
 from ontology.domain import Domain
+from ontology.parsing import core_sources, parse
 from ontology.rules.model import Atom, Rule, Term, Test, Var
 from ontology.rules.owl import MARKER_PROPERTIES, axiom_rules
+from ontology.schema import foreign_namespaces, namespace_of
 
 Binding = dict[str, Node]
 
@@ -122,17 +124,51 @@ class Program:
 def domain_rules(domain: Domain, extra: Sequence[Rule] = ()) -> tuple[Rule, ...]:
     """Every rule of a knowledge base: the OWL 2 RL axioms of the domain's graph, its
     relations' declared parents (a domain built in code may state them only there), its SWRL
-    rules, then ``extra`` (a scenario's CONSTRUCT files); a rule stated twice counts once."""
+    rules, then ``extra`` (a scenario's CONSTRUCT files); a rule stated twice counts once.
+
+    The OWL axioms that name a term of an aligned vocabulary (the KnowRob/SOMA bridge:
+    ``oro:isOn owl:equivalentProperty knowrob:isOntopOf``, ``isAt subPropertyOf
+    dul:hasLocation``) are left out, unless a SWRL or CONSTRUCT rule reads such a term: they
+    name bahis's relations for the tools of that family, which read bahis's data through the
+    bridge, and restating every fact of every graph under each of those names would multiply
+    the writes.
+    """
     parents = [
         Rule(f"{relation.name} subPropertyOf {parent.split('#')[-1]}",
              (Atom(_X, relation.iri, _Y),), (Atom(_X, parent, _Y),), restates=True)
         for relation in domain.relations.values()
         for parent in sorted(relation.parents) if parent not in MARKER_PROPERTIES
     ]
+    user = (*domain.rules, *extra)
+    axioms = _without_aligned(tuple(axiom_rules(domain.graph)) + tuple(parents), user)
     unique: dict[tuple[tuple[Atom, ...], tuple[Atom, ...], tuple[Test, ...]], Rule] = {}
-    for rule in (*axiom_rules(domain.graph), *parents, *domain.rules, *extra):
+    for rule in (*axioms, *user):
         unique.setdefault((rule.body, rule.head, rule.tests), rule)
     return tuple(unique.values())
+
+
+def _without_aligned(axioms: tuple[Rule, ...], user: Sequence[Rule]) -> tuple[Rule, ...]:
+    """The axioms without those naming an aligned term no user rule needs (see above)."""
+    foreign = foreign_namespaces(parse(s) for s in core_sources()[1:])
+
+    def aligned(atoms: Iterable[Atom]) -> set[URIRef]:
+        return {t for t in _terms(atoms) if namespace_of(t) in foreign}
+
+    needed = {t for rule in user for t in aligned(rule.body)}
+    grew = bool(needed)
+    while grew:  # what concludes a needed term is needed, and so are its premises
+        grew = False
+        for rule in axioms:
+            if aligned(rule.head) & needed and not aligned(rule.body) <= needed:
+                needed |= aligned(rule.body)
+                grew = True
+    return tuple(r for r in axioms if aligned(r.head) | aligned(r.body) <= needed)
+
+
+def _terms(atoms: Iterable[Atom]) -> list[URIRef]:
+    """The vocabulary terms atoms name: a type atom's class, another atom's predicate."""
+    return [a.object if a.predicate == RDF.type and isinstance(a.object, URIRef)
+            else a.predicate for a in atoms]
 
 
 _X, _Y = Var("x"), Var("y")

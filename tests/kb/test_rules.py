@@ -247,16 +247,46 @@ def test_a_derived_fact_of_a_domain_relation_stays_derived_after_reopening(
         assert kb.facts_about(None, "RED_BALL") == [("isNextTo", "RED_BOOK")]
 
 
-def test_the_static_graph_is_closed_and_a_later_declaration_fires_the_rules() -> None:
-    kb = KnowledgeBase(load_domain("flat"))
-    rows = kb.sparql("ASK { GRAPH graph:static { ex:KITCHEN_TABLE a "
-                     "<http://knowrob.org/kb/knowrob.owl#FurniturePiece> } }")
-    assert rows is True  # bahis:Furniture owl:equivalentClass knowrob:FurniturePiece
+def test_the_static_graph_is_closed_and_a_later_declaration_fires_the_rules(
+    tmp_path: Path,
+) -> None:
+    domain = load_domain("flat")
+    rule_file = tmp_path / "rooms.rq"
+    rule_file.write_text("CONSTRUCT { ?r ex:inZone ?z } WHERE { ?r ex:zone ?z }\n")
+    rules = read_rule_file(rule_file, "rooms.rq", user_prefixes(domain.namespace))
+    kb = KnowledgeBase(domain, rules=rules)
+    assert kb.sparql("ASK { GRAPH graph:static { ex:BEDROOM ex:inZone ex:PRIVATE_ZONE } }")
     kb.add_robot("ROBOT")
     kb.add_individual("ATTIC", "Bedroom")
     kb.update_robot({"RED_BOOK": [("isIn", "ATTIC")]}, step=1)
     assert ("RED_BOOK", "inZone", "PRIVATE_ZONE") not in {
         i[:3] for i in kb.inferences("ROBOT")["ROBOT"]}  # the attic has no zone
+
+
+def test_the_aligned_vocabularies_names_are_not_restated() -> None:
+    """The KnowRob/SOMA bridge names bahis's terms for tools that read it; the KB does not
+    write every fact again under those names (the flat's own isAt still holds)."""
+    kb = KnowledgeBase(load_domain("flat"))
+    kb.add_robot("ROBOT")
+    kb.update_robot({"RED_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
+    assert kb.sparql("ASK { GRAPH graph:robot { ex:RED_BOOK oro:isAt ex:KITCHEN_TABLE } }")
+    assert not kb.sparql("ASK { GRAPH ?g { ?s <http://knowrob.org/kb/knowrob.owl#isOntopOf> "
+                         "?o } }")
+    assert not kb.sparql("ASK { GRAPH graph:static { ex:KITCHEN_TABLE a "
+                         "<http://knowrob.org/kb/knowrob.owl#FurniturePiece> } }")
+
+
+def test_a_rule_that_reads_an_aligned_name_gets_it(tmp_path: Path) -> None:
+    domain = load_domain("flat")
+    rule_file = tmp_path / "knowrob.rq"
+    rule_file.write_text("CONSTRUCT { ?x ex:inZone ex:SHARED_ZONE } WHERE "
+                         "{ ?x <http://knowrob.org/kb/knowrob.owl#isOntopOf> ?t }\n")
+    rules = read_rule_file(rule_file, "knowrob.rq", user_prefixes(domain.namespace))
+    kb = KnowledgeBase(domain, rules=rules)
+    kb.add_robot("ROBOT")
+    kb.update_robot({"RED_BOOK": [("isOn", "KITCHEN_TABLE")]}, step=1)
+    assert ("RED_BOOK", "inZone", "SHARED_ZONE") in {
+        i[:3] for i in kb.inferences("ROBOT")["ROBOT"]}
 
 
 @pytest.mark.parametrize("store", STORES)
