@@ -132,6 +132,7 @@ class KnowledgeBase:
         self._declarations = 0
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
+        self._graph_agents: tuple[Names, int, dict[URIRef, URIRef]] | None = None
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
@@ -215,10 +216,15 @@ class KnowledgeBase:
             self._backend.apply((), [(s, p, o, GRAPH_STATIC) for s, p, o in derived])
 
     def _agent_graphs(self) -> dict[URIRef, URIRef]:
-        """graph -> agent IRI, for the robot and every human."""
-        robots = self._names.agents(ROBOT)
+        """graph -> agent IRI, for the robot and every human (kept while the agents are)."""
+        names = self._names
+        cached = self._graph_agents
+        if cached is not None and cached[0] is names and cached[1] == names.agent_version:
+            return cached[2]
+        robots = names.agents(ROBOT)
         found = {GRAPH_ROBOT: robots[0].iri} if robots else {}
-        found.update({agent_graph(e.name): e.iri for e in self._names.agents(HUMAN)})
+        found.update({agent_graph(e.name): e.iri for e in names.agents(HUMAN)})
+        self._graph_agents = (names, names.agent_version, found)
         return found
 
     def _load_graphs(self, steps: Mapping[tuple[str, str], int]) -> None:

@@ -73,6 +73,8 @@ class Names:
         self._by_iri: dict[str, str] = {}
         self._by_upper: dict[str, str] = {}
         self._agents: dict[str, dict[str, Individual]] = {}  # kind -> name -> entry
+        self.agent_version = 0
+        """Counts the changes of the agents (for caches of what depends on them)."""
 
     def __contains__(self, name: object) -> bool:
         return name in self._by_name
@@ -85,8 +87,10 @@ class Names:
         before = self._by_name.get(individual.name)
         if before is not None and before.agent is not None:
             self._agents[before.agent].pop(before.name, None)
+            self.agent_version += 1
         if individual.agent is not None:
             self._agents.setdefault(individual.agent, {})[individual.name] = individual
+            self.agent_version += 1
         self._by_name[individual.name] = individual
         self._by_iri[str(individual.iri)] = individual.name
         self._by_upper.setdefault(individual.name.upper(), individual.name)

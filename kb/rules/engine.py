@@ -38,7 +38,7 @@ from rdflib import URIRef
 from rdflib.term import Node
 
 from kb.rules.index import Triple, TripleIndex
-from kb.rules.program import Program, bind, instantiate, join, passes
+from kb.rules.program import Program, Source, bind, instantiate, join, passes
 from ontology.rules.model import Rule
 
 Pair = tuple[URIRef, URIRef]
@@ -224,6 +224,10 @@ class RuleEngine:
         static_view = _View(None, self._static.index)
         derived, seeds = self._assert(self._static, static_view, triples, 0)
         changes: dict[URIRef, Change] = {}
+        program = self.program
+        # a one-atom rule's conclusions from a static triple are static: only the rules that
+        # join it with other facts can derive something in an agent's graph
+        seeds = [t for t in seeds if any(e.direct is None for e in program.triggers(t))]
         if seeds:
             for graph, state in self._graphs.items():
                 new = self._insert(state, self._view(graph), [], extra=seeds)
@@ -290,10 +294,26 @@ class RuleEngine:
         everything present; ``extra`` are new static triples seen by this graph's rules."""
         program, index = self.program, state.index
         new: list[Triple] = []
-        queue = [*seeds, *extra]
-        while queue:
-            fact = queue.pop()
+        queue = list(seeds)
+        static = list(extra)
+        while queue or static:
+            from_static = not queue
+            fact = static.pop() if from_static else queue.pop()
             for entry in program.triggers(fact):
+                if entry.direct is not None:  # a one-atom rule: no join
+                    if from_static:
+                        continue  # what it concludes from a static triple is static
+                    step = -1
+                    for head in _heads(entry.direct, fact):
+                        if head in view or not relates_individuals(head):
+                            continue
+                        if step < 0:
+                            step = self._time(state, fact)
+                        index.add(head)
+                        state.set_derived(head, Support(entry.rule, (fact,), step))
+                        new.append(head)
+                        queue.append(head)
+                    continue
                 start = bind(entry.bound, fact)
                 if start is None:
                     continue
@@ -321,6 +341,13 @@ class RuleEngine:
         while queue:
             fact = queue.pop()
             for entry in program.triggers(fact):
+                if entry.direct is not None:  # a one-atom rule: no join
+                    for head in _heads(entry.direct, fact):
+                        if head in gone or head in base or head not in index:
+                            continue
+                        gone.add(head)
+                        queue.append(head)
+                    continue
                 start = bind(entry.bound, fact)
                 if start is None:
                     continue
@@ -361,6 +388,12 @@ class RuleEngine:
                     continue  # a triple never supports itself
                 return Support(rule, premises, max(self._time(state, p) for p in premises))
         return None
+
+
+def _heads(direct: tuple[tuple[Source, URIRef, Source], ...], fact: Triple) -> Iterator[Triple]:
+    """The conclusions of a one-atom rule (`Step.direct`) from the triple it matched."""
+    for s, p, o in direct:
+        yield (fact[s] if isinstance(s, int) else s, p, fact[o] if isinstance(o, int) else o)
 
 
 def _subjects(triples: Iterable[Triple]) -> tuple[URIRef, ...]:

@@ -37,13 +37,44 @@ class Facts(Protocol):
     def __contains__(self, triple: Triple) -> bool: ...
 
 
+Source = int | Node
+"""Where a head term of a one-atom rule comes from: the trigger's position (0 subject,
+2 object) or a constant."""
+
+
 @dataclass(frozen=True)
 class Step:
-    """One compiled entry: the rule, the atom bound first, and the atoms joined after it."""
+    """One compiled entry: the rule, the atom bound first, and the atoms joined after it.
+
+    ``direct``, for a trigger whose rule has that one body atom, no comparison, and a binding
+    that always succeeds (a variable subject, a constant or other variable object): the head
+    atoms as (subject source, predicate, object source), so that the triple's conclusions are
+    built without a binding (most OWL axioms are such rules: ``isOn subPropertyOf isAt``).
+    """
 
     rule: Rule
     bound: Atom
     rest: tuple[Atom, ...]
+    direct: tuple[tuple[Source, URIRef, Source], ...] | None = None
+
+
+def _direct(rule: Rule, atom: Atom) -> tuple[tuple[Source, URIRef, Source], ...] | None:
+    """`Step.direct` of a rule's body atom, or None."""
+    s, o = atom.subject, atom.object
+    if len(rule.body) != 1 or rule.tests or not isinstance(s, Var) or s == o:
+        return None
+    where = {s.name: 0, **({o.name: 2} if isinstance(o, Var) else {})}
+
+    def source(term: Term) -> Source | None:
+        return where.get(term.name) if isinstance(term, Var) else term
+
+    heads = []
+    for head in rule.head:
+        hs, ho = source(head.subject), source(head.object)
+        if hs is None or ho is None:
+            return None
+        heads.append((hs, head.predicate, ho))
+    return tuple(heads)
 
 
 def _order(atoms: Iterable[Atom], known: set[str]) -> tuple[Atom, ...]:
@@ -78,7 +109,7 @@ class Program:
         for rule in self.rules:
             for i, atom in enumerate(rule.body):
                 rest = rule.body[:i] + rule.body[i + 1:]
-                step = Step(rule, atom, _order(rest, set(atom.variables())))
+                step = Step(rule, atom, _order(rest, set(atom.variables())), _direct(rule, atom))
                 self._triggers.setdefault(_key(atom), []).append(step)
             for atom in rule.head:
                 step = Step(rule, atom, _order(rule.body, set(atom.variables())))
