@@ -32,7 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import TypeGuard
+from typing import NamedTuple, TypeGuard
 
 from rdflib import URIRef
 from rdflib.term import Node
@@ -53,12 +53,12 @@ def relates_individuals(triple: Triple) -> TypeGuard[IriTriple]:
     return isinstance(s, URIRef) and isinstance(p, URIRef) and isinstance(o, URIRef)
 
 
-@dataclass(frozen=True)
-class Support:
+class Support(NamedTuple):
     """One derivation of a triple: by which rule, from which triples, as of when.
 
     ``step`` is the premises' time: the latest step at which one of them was asserted (0 for
-    static facts), i.e. since when the conclusion holds.
+    static facts), i.e. since when the conclusion holds. (A named tuple: one is made per
+    derived triple, and a tuple is made several times faster than a frozen dataclass.)
     """
 
     rule: Rule
@@ -397,4 +397,5 @@ def _heads(direct: tuple[tuple[Source, URIRef, Source], ...], fact: Triple) -> I
 
 
 def _subjects(triples: Iterable[Triple]) -> tuple[URIRef, ...]:
-    return tuple(sorted({t[0] for t in triples if isinstance(t[0], URIRef)}))
+    # key=str: the order of URIRef's own comparison, without its Python-level __lt__
+    return tuple(sorted({t[0] for t in triples if isinstance(t[0], URIRef)}, key=str))
