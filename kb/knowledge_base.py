@@ -1114,7 +1114,7 @@ class KnowledgeBase:
             agent: an agent's id; None: every agent.
             dynamic: only facts of dynamic properties (the domain's relations and what rules
                 derive from them, `facts` plus the new ones), not the restatements of them
-                under super-properties and equivalent terms (``isAt``, ``knowrob:``...).
+                under super-properties and equivalent terms (``isAt``).
         """
         with self._lock:
             views = self._views(agent)
