@@ -32,8 +32,9 @@ Prints one JSON line per (world, engine, case)::
 then one acceptance line: the incremental update at 100 objects x 3 humans within 2 ms, and
 at 1000 objects not more than twice that (the cost does not grow with what did not change).
 
-Usage: ``python benchmarks/bench_rules.py [--quick]`` (``--quick``: 100 objects, fewer runs,
-owlrl on the flat only).
+Usage: ``python benchmarks/bench_rules.py [--quick] [--owlrl-upto N]`` (``--quick``: 100
+objects, fewer runs, owlrl on the flat only; ``--owlrl-upto N``: owlrl only on worlds of at most
+N objects).
 """
 
 from __future__ import annotations
@@ -421,15 +422,19 @@ def timed(fn: Callable[[], object], runs: int) -> tuple[float, object]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--owlrl-upto", type=int, default=None, metavar="N",
+                        help="run owlrl only on worlds of at most N objects (it takes minutes "
+                             "on the larger kitchens)")
     args = parser.parse_args()
     sizes = [100] if args.quick else [100, 1000]
     worlds: list[World] = [flat_world(), *(kitchen_world(n) for n in sizes)]
     results: dict[tuple[str, int, str, str], float] = {}
     for world in worlds:
         for engine, make in ENGINES.items():
-            slow = engine == "owlrl" and (world.objects >= 1000 or
-                                          (args.quick and world.name != "flat"))
-            if slow and args.quick:
+            slow = engine == "owlrl" and world.name != "flat"  # one run: seconds each
+            skipped = engine == "owlrl" and args.owlrl_upto is not None \
+                and world.objects > args.owlrl_upto
+            if (slow and args.quick) or skipped:
                 continue
             full, update = make(world)
             full_runs = 1 if slow or world.objects >= 1000 else (3 if args.quick else 5)
