@@ -9,8 +9,8 @@
 
 The engine was chosen by measurement (``benchmarks/bench_rules.py``, docs/rules.md): rules
 compiled to SPARQL updates on Oxigraph, ``reasonable`` and ``owlrl`` recompute the closure and
-cannot delete incrementally; this engine updates one moved object's consequences in well under
-the 2 ms target whatever the number of objects that did not move.
+cannot delete incrementally; this engine updates only one moved object's consequences, whatever
+the number of objects that did not move.
 """
 
 from kb.rules.derivations import Derivations, Plan

@@ -10,8 +10,8 @@ rule's predicate costs nothing (`kb.rules`).
 >>> x, y = Var("x"), Var("y")
 >>> on, at = URIRef("urn:on"), URIRef("urn:at")
 >>> rule = Rule("isOn implies isAt", (Atom(x, on, y),), (Atom(x, at, y),))
->>> rule.variables()
-frozenset({'x', 'y'})
+>>> sorted(rule.variables())
+['x', 'y']
 """
 
 from __future__ import annotations
