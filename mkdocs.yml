@@ -25,6 +25,7 @@ nav:
       - How beliefs are computed: beliefs.md
       - "Stores: in memory, on disk, shared": stores.md
       - KnowRob and SOMA: knowrob.md
+      - Rules and subscriptions: rules.md
       - The experiment and report.md: experiment.md
       - Sweeps and clusters: cluster.md
       - Speech in and out: speech.md

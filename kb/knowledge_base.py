@@ -11,11 +11,12 @@ readers (dialogue) can share a knowledge base across threads.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 
-from rdflib import Dataset, URIRef
+from rdflib import OWL, RDF, Dataset, URIRef
+from rdflib import Literal as RdfLiteral
 
 from kb.backend import Backend, Quad, Row, bound
 from kb.catalog import Catalog
@@ -30,10 +31,7 @@ from kb.divergence import (
 )
 from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.export import check_format, read_into, write_atomically
-from kb.graphs import (
-    record_seq,
-    super_properties,
-)
+from kb.graphs import record_seq
 from kb.matching import (
     Description,
     MatchSide,
@@ -43,23 +41,29 @@ from kb.matching import (
     views_query,
 )
 from kb.names import HUMAN, ROBOT, Individual, Names, local_name
-from kb.provenance import how_name, last_record_query, record_quads, records_query
+from kb.provenance import how_name, record_quads, records_query
 from kb.queries import (
     USER_PREFIXES,
     declared_classes,
     dynamic_graphs,
     graph_facts,
+    inference_marks,
     known_subjects,
+    static_terms,
     subject_facts,
     user_prefixes,
 )
 from kb.query_check import QueryLimits, check_query
-from kb.records import BeliefChange, BeliefRecord, Fact, How, Revision
+from kb.records import BeliefChange, BeliefRecord, Fact, How, Inference, Revision
+from kb.rules import Derivations, Plan, Program, RuleEngine, domain_rules
+from kb.rules.index import Triple
+from kb.rules.subscriptions import Event, Hub, On, all_solutions, deliver, rendered
 from kb.sharing import Lock, RefreshingLock, retry_on_conflict
 from kb.stores import ClosedBackend, open_store
 from kb.updates import (
     DIGEST,
     WITHDRAWN,
+    Diff,
     FactsInput,
     GraphMirror,
     Pair,
@@ -70,9 +74,12 @@ from kb.updates import (
     withdrawn,
 )
 from ontology.domain import Domain, Kind, Words
+from ontology.rules import read_pattern
+from ontology.rules.model import Rule
 from ontology.vocabulary import (
     AGENT_GRAPH_PREFIX,
     GRAPH_ROBOT,
+    GRAPH_STATIC,
     agent_graph,
 )
 
@@ -108,11 +115,19 @@ class KnowledgeBase:
     [('perceived', 1)]
     """
 
-    def __init__(self, domain: Domain, config: KBConfig | None = None) -> None:
-        self._open(domain, config or KBConfig(), source=None)
+    def __init__(
+        self, domain: Domain, config: KBConfig | None = None, rules: Sequence[Rule] = ()
+    ) -> None:
+        self._open(domain, config or KBConfig(), source=None, rules=rules)
 
     # ------------------------------------------------------------------ opening, closing
-    def _open(self, domain: Domain, config: KBConfig, source: tuple[Path, str] | None) -> None:
+    def _open(
+        self,
+        domain: Domain,
+        config: KBConfig,
+        source: tuple[Path, str] | None,
+        rules: Sequence[Rule] = (),
+    ) -> None:
         self._domain = domain
         self._config = config
         self._backend: Backend = open_store(config)
@@ -131,17 +146,26 @@ class KnowledgeBase:
         self._declarations = 0
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
+        self._graph_agents: tuple[Names, int, dict[URIRef, URIRef]] | None = None
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
         self._relation_by_iri = {str(r.iri): r for r in relations}
-        self._supers = {r.iri: super_properties(domain.graph, r) for r in relations}
         self._spatial = frozenset(r.iri for r in relations if r.spatial)
-        self._implied = frozenset(p for r in self._spatial for p in self._supers[r]) - self._spatial
+        self._rules = domain_rules(domain, rules)
+        program = Program(self._rules)
+        # divergence compares every dynamic property: spatial, or derived from one by a rule
+        self._dynamic = program.dynamic(self._spatial)
         # what a digest covers: the facts divergence compares, and the withdrawal markers
-        self._compared = self._spatial | {WITHDRAWN}
-        self._functional = frozenset(r.name for r in relations if r.spatial and r.functional)
+        self._compared = self._dynamic | {WITHDRAWN}
+        self._functional = frozenset(
+            local_name(p) for p in self._dynamic if (p, RDF.type, OWL.FunctionalProperty)
+            in domain.graph
+        )
+        self._assertable = frozenset(r.iri for r in relations) | {WITHDRAWN}
+        self._derivations = Derivations(RuleEngine(program), self._assertable)
         self._prefixes = user_prefixes(domain.namespace)
+        self._hub = Hub()
         try:
             self._fill(source)
         except BaseException:
@@ -159,11 +183,13 @@ class KnowledgeBase:
                     f"{where}: cannot import {source[0]} into a store that holds data"
                 )
             read_into(self._backend, *source)
+            self._sync(static=True)
         elif self._backend.is_empty():
             self._populate()
+            self._sync(static=False)
         else:
             self._check_domain()
-        self._sync()
+            self._sync(static=True)
 
     def _check_domain(self) -> None:
         """A store that holds data must hold this domain's knowledge base: reading another
@@ -182,37 +208,105 @@ class KnowledgeBase:
         """Rebuilds the mirror when another process wrote the shared store (`kb.sharing`):
         called on entering the lock, so every method sees every write committed before it."""
         if self._backend.changed_elsewhere():
-            self._sync()
+            self._sync(static=True)
             self._declarations += 1  # readers re-read names: others may have declared some
 
     def _populate(self) -> None:
-        """Writes the ontology and the individuals it declares into the static graph."""
-        self._backend.apply((), self._catalog.ontology_quads())
+        """Writes the ontology, the individuals it declares and the static graph's closure
+        under the rules into the static graph."""
+        quads = self._catalog.ontology_quads()
+        engine = self._derivations.engine
+        derived = engine.load_static([(s, p, o) for s, p, o, _ in quads])
+        self._backend.apply((), [*quads, *((s, p, o, GRAPH_STATIC) for s, p, o in derived)])
 
-    def _sync(self) -> None:
-        """Rebuilds the registry and the write-side mirror from the store's contents."""
+    def _sync(self, static: bool) -> None:
+        """Rebuilds the registry, the write-side mirror and the closures from the store's
+        contents (``static``: the static closure too, from the store)."""
         self._catalog.sync(self._backend.select)
         self._mirror.load(bound(self._backend.select(dynamic_graphs())))
-        self._repair_digests()
-        records = self._backend.select(last_record_query())
-        self._seq = max((record_seq(r or "") for (r,) in records), default=0)
+        if static:
+            self._load_static()
+        records = self._backend.select(records_query())
+        self._seq = max((record_seq(r[0] or "") for r in records), default=0)
+        steps: dict[tuple[str, str], int] = {}
+        for _, agent, subject, _, step, _ in records:
+            key = (agent or "", subject or "")
+            steps[key] = max(steps.get(key, 0), int(step or 0))
+        self._load_graphs(steps)
         self._journal = None
         self._match_cache.clear()
         self._categories.clear()
         self._divergence_cache.clear()
         self._divergence_view.reset()
 
-    def _repair_digests(self) -> None:
-        """Writes the digest every subject should have where it is missing or stale.
+    def _load_static(self) -> None:
+        """Restarts the static closure from the static graph; writes what it lacks."""
+        engine = self._derivations.engine
+        rows = self._backend.select(static_terms(sorted(engine.tracked))) if engine.tracked \
+            else []
+        triples: list[Triple] = []
+        for s, p, o, literal, datatype, language in rows:
+            if s is None or p is None or o is None:
+                continue
+            if literal == "true":
+                kind = URIRef(datatype) if datatype and not language else None
+                triples.append((URIRef(s), URIRef(p), RdfLiteral(o, lang=language or None,
+                                                                 datatype=kind)))
+            else:
+                triples.append((URIRef(s), URIRef(p), URIRef(o)))
+        derived = engine.load_static(triples)
+        if derived:
+            self._backend.apply((), [(s, p, o, GRAPH_STATIC) for s, p, o in derived])
 
-        A dataset this knowledge base wrote always has them right (the digest is written with
-        the facts); one written by hand or by another tool may not, and the Oxigraph
-        divergence plan trusts them (`kb.divergence`). One transaction, nothing when all agree.
+    def _agent_graphs(self) -> dict[URIRef, URIRef]:
+        """graph -> agent IRI, for the robot and every human (kept while the agents are)."""
+        names = self._names
+        cached = self._graph_agents
+        if cached is not None and cached[0] is names and cached[1] == names.agent_version:
+            return cached[2]
+        robots = names.agents(ROBOT)
+        found = {GRAPH_ROBOT: robots[0].iri} if robots else {}
+        found.update({agent_graph(e.name): e.iri for e in names.agents(HUMAN)})
+        self._graph_agents = (names, names.agent_version, found)
+        return found
+
+    def _load_graphs(self, steps: Mapping[tuple[str, str], int]) -> None:
+        """Splits every agent graph into asserted and derived, restarts its closure and writes
+        the digests and derived triples every subject should have where they are missing or
+        stale.
+
+        Derived are the triples of predicates only rules write, and those marked as derived
+        (`kb.rules.derivations`); the rest was asserted. A dataset this knowledge base wrote
+        is already right; one written by hand, by another tool or with other rules may not
+        be, and the Oxigraph divergence plan trusts the digests (`kb.divergence`). One
+        transaction, nothing when all agree.
         """
+        derivations = self._derivations
+        engine = derivations.engine
+        agents = self._agent_graphs()
+        graph_of = {str(iri): graph for graph, iri in agents.items()}
+        marked: set[tuple[URIRef, str, str, str]] = set()
+        for agent, s, p, o in bound(self._backend.select(inference_marks())):
+            graph = graph_of.get(agent)
+            if graph is not None:
+                marked.add((graph, s, p, o))
+        only_derived = engine.tracked - derivations.assertable
         diffs = []
-        for graph in self._mirror.graphs():
-            subjects = self._mirror.subjects(graph)
-            expected = {s: with_digest(pairs, self._compared) for s, pairs in subjects.items()}
+        for graph, agent in agents.items():
+            asserted: dict[URIRef, frozenset[Pair]] = {}
+            for subject, pairs in self._mirror.subjects(graph).items():
+                asserted[subject] = frozenset(
+                    (p, o) for p, o in pairs if p != DIGEST and p not in only_derived
+                    and (graph, str(subject), str(p), str(o)) not in marked
+                )
+            subject_steps = {s: steps.get((str(agent), str(s)), 0) for s in asserted}
+            derivations.load(graph, asserted, subject_steps)
+            subjects = set(self._mirror.subjects(graph)) | set(engine.derived_subjects(graph))
+            expected = {
+                s: self._with_digest(graph, derivations.stored(graph, s),
+                                     derivations.asserted(graph, s))
+                for s in subjects
+            }
             diff = self._mirror.diff(graph, expected)
             if diff.new:
                 diffs.append(diff)
@@ -234,6 +328,7 @@ class KnowledgeBase:
         domain: Domain,
         config: KBConfig | None = None,
         format: str | None = None,  # noqa: A002 - the name of the interface
+        rules: Sequence[Rule] = (),
     ) -> KnowledgeBase:
         """A knowledge base holding a dataset exported by `export` (TriG or N-Quads).
 
@@ -241,13 +336,16 @@ class KnowledgeBase:
             path: the file; its suffix (.trig, .nq) gives the format unless ``format`` does.
             domain: the domain the dataset was made with.
             config: the store to load it into (must be empty).
+            rules: the rules beyond the domain's (a scenario's CONSTRUCT files), as given to
+                the constructor when the dataset was made.
 
         Raises:
             KnowledgeBaseError: the file is missing or corrupt (one line naming the file).
         """
         path = Path(path)
         kb = cls.__new__(cls)
-        kb._open(domain, config or KBConfig(), source=(path, check_format(format, path)))
+        kb._open(domain, config or KBConfig(), source=(path, check_format(format, path)),
+                 rules=rules)
         return kb
 
     def export(self, path: str | Path, format: str | None = None) -> None:  # noqa: A002
@@ -350,7 +448,7 @@ class KnowledgeBase:
         """
         with self._lock:
             entry, quads = self._catalog.declare_individual(name, cls, attributes, labels)
-            self._backend.apply((), quads)
+            self._write_static(quads)
             before = self._names.get(entry.name)
             self._names.add(entry)
             self._declarations += 1
@@ -360,6 +458,7 @@ class KnowledgeBase:
                 entry.cls.kinds
             ):
                 self._divergence_view.reset()  # a refined class may pair values differently
+        self._deliver()
 
     def add_human(self, name: str, labels: str | Iterable[str] = ()) -> None:
         """Declares a human: typed ``oro:Human`` in the static graph, with her own graph.
@@ -377,11 +476,70 @@ class KnowledgeBase:
     def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
         with self._lock:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
-            self._backend.apply((), quads)
+            graph = GRAPH_ROBOT if kind == ROBOT else agent_graph(entry.name)
+            if graph not in self._derivations.engine.graphs():
+                self._derivations.load(graph, {}, {})
             self._names.add(entry)
+            self._write_static(quads)
             self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
+        self._deliver()
+
+    def _write_static(self, quads: list[Quad]) -> None:
+        """Writes static quads with what the rules derive from them, in the static graph and
+        in every agent's graph, as one transaction."""
+        triples = [(s, p, o) for s, p, o, _ in quads]
+        derived, plans = self._derivations.add_static(triples, self._agent_graphs())
+        diffs = [self._diff(plan) for plan in plans]
+        removed = [q for d in diffs for q in d.removed]
+        removed += [q for p in plans for q in p.marks_removed]
+        added = [*quads, *derived, *(q for d in diffs for q in d.added),
+                 *(q for p in plans for q in p.marks_added)]
+        self._backend.apply(removed, added)
+        for plan, diff in zip(plans, diffs, strict=True):
+            self._commit(plan, diff, 0)
+
+    def _diff(self, plan: Plan) -> Diff:
+        """The store diff of a plan: its subjects' stored pairs with their digests."""
+        mirror, graph = self._mirror, plan.graph
+        desired = {}
+        for subject, pairs in plan.stored.items():
+            asserted = plan.asserted.get(subject)
+            if asserted is None:
+                asserted = self._derivations.asserted(graph, subject)
+            current = mirror.pairs(graph, subject)
+            desired[subject] = self._with_digest(graph, pairs, asserted, current)
+        return mirror.diff(graph, desired)
+
+    def _with_digest(
+        self,
+        graph: URIRef,
+        pairs: frozenset[Pair],
+        asserted: frozenset[Pair],
+        current: frozenset[Pair] = frozenset(),
+    ) -> frozenset[Pair]:
+        """A subject's stored pairs with its digest (`kb.updates.with_digest`). In a human's
+        graph only when she asserted a compared fact about it (``asserted``: its asserted
+        pairs): only then does she hold a belief about it, whatever else she derives."""
+        compared = self._compared
+        known = graph == GRAPH_ROBOT or any(p in compared for p, _ in asserted)
+        return with_digest(pairs, compared, current, known=known)
+
+    def _commit(self, plan: Plan, diff: Diff, step: int) -> None:
+        """Records a plan and its diff once the store has applied them, and queues the
+        subscriptions' events (delivered by `_deliver` once the lock is released)."""
+        self._derivations.commit(plan)
+        self._mirror.commit(diff)
+        if plan.graph == GRAPH_ROBOT:
+            self._divergence_view.touch_all(diff.changed)
+        else:
+            self._divergence_view.touch(plan.graph, diff.changed)
+        if self._hub:
+            self._hub.collect(plan.graph, self._agent_of(plan.graph), plan.change, step,
+                              self._derivations.engine.view(plan.graph), self._render)
+            if diff.changed and self._hub.divergence:
+                self._watch_divergences(step)
 
     @property
     def robot(self) -> str:
@@ -442,8 +600,9 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
-            desired = resolve_facts(facts, self._names, self._domain, self._supers)
-            changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, 0, "")
+            desired = resolve_facts(facts, self._names, self._domain)
+            changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, step, "")
+        self._deliver()
         return changed
 
     def perceive(self, agent: str, facts: FactsInput, step: int, cause: str = "") -> list[str]:
@@ -486,8 +645,8 @@ class KnowledgeBase:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
             graph = agent_graph(human.name)
-            current = self._mirror.pairs(graph, entry.iri)
-            new = withdrawn(current, self._spatial, self._implied)
+            current = self._derivations.asserted(graph, entry.iri)
+            new = withdrawn(current, self._spatial)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
         self._notify(notes)
         return bool(changed)
@@ -500,7 +659,7 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
-            desired = resolve_facts(facts, self._names, self._domain, self._supers)
+            desired = resolve_facts(facts, self._names, self._domain)
             changed, notes = self._write(human, agent_graph(human.name), desired, how, step, cause)
         self._notify(notes)
         return changed
@@ -514,40 +673,39 @@ class KnowledgeBase:
         step: int,
         cause: str,
     ) -> tuple[list[str], list[BeliefChange]]:
-        """Applies one diff and its provenance records as one store transaction.
+        """Replaces the asserted facts of the listed subjects, maintains what the rules derive
+        from them (`kb.rules`), and applies the diff and its provenance records as one store
+        transaction.
 
         Each subject's digest (`kb.updates.with_digest`) is part of its desired pairs, so it
-        changes exactly when the compared facts do, in the same transaction.
+        changes exactly when the compared facts do, in the same transaction. A subject whose
+        asserted facts do not change costs one comparison and records nothing.
         """
-        mirror, compared = self._mirror, self._compared
-        desired = {
-            s: with_digest(pairs, compared, mirror.pairs(graph, s)) for s, pairs in desired.items()
-        }
-        diff = mirror.diff(graph, desired)
-        if not diff.new:
+        plan = self._derivations.plan(graph, agent.iri, desired, step)
+        if not plan.asserted:
             return [], []
+        diff = self._diff(plan)
         records: list[Quad] = []
         notes: list[BeliefChange] = []
-        changed = [self._names.name_of(str(s)) or "" for s in diff.changed]
+        changed = [self._names.name_of(str(s)) or "" for s in plan.asserted]
         if how is not None:
-            for subject, name in zip(diff.changed, changed, strict=True):
+            for subject, name in zip(plan.asserted, changed, strict=True):
                 self._seq += 1
                 quads = record_quads(self._seq, agent.iri, subject, how, step, cause)
                 if self._journal is not None:
                     self._journal.append((self._seq, quads))
                 records += quads
                 notes.append(BeliefChange(agent.name, name, how, step, cause))
-        self._backend.apply(diff.removed, diff.added + records)
-        self._churn += len(diff.removed)
-        self._mirror.commit(diff)
-        if graph == GRAPH_ROBOT:
-            self._divergence_view.touch_all(diff.changed)
-        else:
-            self._divergence_view.touch(graph, diff.changed)
+        self._backend.apply(
+            diff.removed + plan.marks_removed, diff.added + records + plan.marks_added
+        )
+        self._churn += len(diff.removed) + len(plan.marks_removed)
+        self._commit(plan, diff, step)
         return changed, notes
 
-    def subscribe(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
-        """Calls ``callback(change)`` after each change of a human's belief about a subject.
+    def on_belief_change(self, callback: Callable[[BeliefChange], None]) -> Callable[[], None]:
+        """Calls ``callback(change)`` after each change of a human's asserted belief about a
+        subject (perceived, told, injected, withdrawn); `subscribe` watches patterns.
 
         Callbacks run in the writer's thread, after the change is committed and outside the
         lock (they may query the KB). Returns a function that unsubscribes.
@@ -563,6 +721,7 @@ class KnowledgeBase:
         return unsubscribe
 
     def _notify(self, notes: list[BeliefChange]) -> None:
+        self._deliver()
         if not notes:
             return
         with self._lock:
@@ -570,6 +729,159 @@ class KnowledgeBase:
         for note in notes:
             for callback in subscribers:
                 callback(note)
+
+    # ------------------------------------------------------------------ subscriptions
+    def subscribe(
+        self,
+        pattern: str | Sequence[tuple[str, str, str]],
+        callback: Callable[[Event], None],
+        agents: str | Iterable[str] | None = None,
+        on: On = "added",
+        initial: bool = False,
+    ) -> int:
+        """Calls ``callback(event)`` whenever the solutions of a pattern change in an agent's
+        graph (`kb.rules.subscriptions`).
+
+        Args:
+            pattern: a SPARQL basic graph pattern (``"?x oro:isOn ?t . ?t a ex:Table"``,
+                the preset prefixes of `sparql`, FILTER comparisons allowed), or its triples
+                (``[("?x", "oro:isOn", "?t")]``), evaluated against one agent's graph with
+                the static graph, asserted and derived facts alike; or ``"divergence"``: the
+                built-in subscription to divergences appearing and being resolved (solutions
+                are `Divergence.as_dict` rows, agents are humans).
+            callback: receives an `Event` per update and agent whose solutions changed: the
+                agent, the update's step, the new and the vanished solutions (by name).
+                Callbacks run after the update is committed, outside the lock (they may
+                query or write the KB); one that raises is logged and counted
+                (`subscription_errors`) and breaks neither the update nor other subscribers.
+            agents: an agent's id or several; None: every agent, present and future.
+            on: ``"added"`` (new solutions), ``"removed"`` (vanished ones) or ``"both"``.
+            initial: deliver the solutions that hold now as a first event (step 0).
+
+        Returns:
+            The subscription's id (for `unsubscribe`).
+
+        Raises:
+            OntologyError: the pattern is not a basic graph pattern (one line).
+            UnknownNameError: an unknown agent.
+        """
+        if on not in ("added", "removed", "both"):
+            raise KnowledgeBaseError(f"on must be 'added', 'removed' or 'both', got {on!r}")
+        with self._lock:
+            graphs = None
+            if agents is not None:
+                names = [agents] if isinstance(agents, str) else list(agents)
+                graphs = frozenset(self._view(a)[1] for a in names)
+            if pattern == "divergence":
+                sid = self._subscribe_divergence(callback, graphs, on, initial)
+            else:
+                sid = self._subscribe_pattern(pattern, callback, graphs, on, initial)
+        self._deliver()
+        return sid
+
+    def _subscribe_pattern(self, pattern: str | Sequence[tuple[str, str, str]],
+                           callback: Callable[[Event], None], graphs: frozenset[URIRef] | None,
+                           on: On, initial: bool) -> int:
+        text = pattern if isinstance(pattern, str) else " . ".join(" ".join(t) for t in pattern)
+        # the domain files' own prefixes (flat:, soma:...) too, then the preset ones
+        prefixes = {p: str(n) for p, n in self._domain.graph.namespaces() if p}
+        atoms, tests = read_pattern(text, {**prefixes, **self._prefixes})
+        engine = self._derivations.engine
+        new = sorted({a.predicate for a in atoms} - engine.tracked)
+        if new:
+            static = [(URIRef(s), URIRef(p), URIRef(o) if lit != "true" else RdfLiteral(o))
+                      for s, p, o, lit, _, _ in self._backend.select(static_terms(new))
+                      if s and p and o]
+            asserted = [
+                (graph, [((s, p, o), 0) for s, pairs in
+                         self._derivations.asserted_subjects(graph).items() for p, o in pairs])
+                for graph in engine.graphs()
+            ]
+            engine.track(new, static, asserted)
+        subscription = self._hub.add(atoms, tests, callback, graphs, on, " ".join(text.split()))
+        if initial:
+            for graph in engine.graphs():
+                if subscription.watches(graph):
+                    found = all_solutions(atoms, tests, engine.view(graph))
+                    self._hub.queue(subscription, Event(subscription.id, self._agent_of(graph),
+                                                        0, rendered(found, self._render)))
+        return subscription.id
+
+    def _subscribe_divergence(self, callback: Callable[[Event], None],
+                              graphs: frozenset[URIRef] | None, on: On, initial: bool) -> int:
+        subscription = self._hub.add((), (), callback, graphs, on, "divergence")
+        seen: dict[str, set[tuple[str, str, str, str | None, str | None]]] = {}
+        self._hub.divergence[subscription.id] = seen
+        for d in self.divergences():
+            if subscription.watches(agent_graph(d.agent)):
+                seen.setdefault(d.agent, set()).add(_row(d))
+        if initial:
+            for agent, rows in sorted(seen.items()):
+                added = tuple(_as_dict(r) for r in sorted(rows, key=_row_key))
+                self._hub.queue(subscription, Event(subscription.id, agent, 0, added))
+        return subscription.id
+
+    def _watch_divergences(self, step: int) -> None:
+        """Queues the divergences that appeared or were resolved, per subscription and human
+        (the refresh is incremental: `divergences` asks only what changed)."""
+        now: dict[str, set[tuple[str, str, str, str | None, str | None]]] = {}
+        for d in self.divergences():
+            now.setdefault(d.agent, set()).add(_row(d))
+        for sid, seen in self._hub.divergence.items():
+            subscription = self._hub.get(sid)
+            if subscription is None:
+                continue
+            for agent in sorted(set(now) | set(seen)):
+                if not subscription.watches(agent_graph(agent)):
+                    continue
+                before, after = seen.get(agent, set()), now.get(agent, set())
+                if before == after:
+                    continue
+                added = tuple(_as_dict(r) for r in sorted(after - before, key=_row_key))
+                removed = tuple(_as_dict(r) for r in sorted(before - after, key=_row_key))
+                if subscription.on == "added":
+                    removed = ()
+                elif subscription.on == "removed":
+                    added = ()
+                self._hub.queue(subscription, Event(sid, agent, step, added, removed))
+                seen[agent] = set(after)
+
+    def unsubscribe(self, subscription: int) -> None:
+        """Ends a subscription (its pending events are not delivered).
+
+        Raises:
+            UnknownNameError: no subscription has that id.
+        """
+        with self._lock:
+            if not self._hub.remove(subscription):
+                raise UnknownNameError("subscription", str(subscription),
+                                       [str(i) for i in self._hub.ids()])
+
+    def subscription_errors(self, subscription: int) -> int:
+        """How many times a subscription's callback raised (each was logged)."""
+        with self._lock:
+            found = self._hub.get(subscription)
+            if found is None:
+                raise UnknownNameError("subscription", str(subscription),
+                                       [str(i) for i in self._hub.ids()])
+            return found.errors
+
+    def _deliver(self) -> None:
+        """Delivers the queued subscription events, outside the lock."""
+        if not self._hub:
+            return
+        with self._lock:
+            pending = self._hub.take()
+        for subscription, event in pending:
+            deliver(subscription, event)
+
+    def _agent_of(self, graph: URIRef) -> str:
+        text = str(graph)
+        return self.robot if graph == GRAPH_ROBOT else text[len(AGENT_GRAPH_PREFIX):]
+
+    def _render(self, term: object) -> str:
+        text = str(term)
+        return (self._names.name_of(text) or text) if isinstance(term, URIRef) else text
 
     # ------------------------------------------------------------------ queries
     def _view(self, agent: str | None) -> tuple[Individual, URIRef]:
@@ -595,13 +907,7 @@ class KnowledgeBase:
         also stores, unless the domain lists them). Facts are sorted.
         """
         with self._lock:
-            if agent is None:
-                views = []
-                if self._names.agents(ROBOT):
-                    views.append(self._view(None))
-                views += [self._view(h) for h in self.humans]
-            else:
-                views = [self._view(agent)]
+            views = self._views(agent)
             by_graph = {str(graph): entry.name for entry, graph in views}
             result: dict[str, list[Fact]] = {entry.name: [] for entry, _ in views}
             if not views:
@@ -650,14 +956,16 @@ class KnowledgeBase:
             return sorted(self._relation_name(o) for _, o in rows)
 
     def known_subjects(self, agent: str) -> set[str]:
-        """Things the agent holds a belief about: a spatial fact or a withdrawal marker.
+        """Things the agent holds a belief about: she asserted (perceived, was told, was
+        injected) a spatial fact about it, or withdrew one (the subjects with a digest).
 
         An object a human never perceived (nor was told or injected about) is not among them,
-        and is therefore never a divergence.
+        and is therefore never a divergence; nor is one she only derived something about
+        (the symmetric ``isNextTo`` of a book she saw beside it).
         """
         with self._lock:
             _, graph = self._view(agent)
-            rows = bound(self._backend.select(known_subjects(graph, [*self._spatial, WITHDRAWN])))
+            rows = bound(self._backend.select(known_subjects(graph, [DIGEST])))
             return {self._names.name_of(s) for (s,) in rows}
 
     def revision(self, agent: str | None = None) -> Revision:
@@ -757,13 +1065,14 @@ class KnowledgeBase:
         return self._reference_query(graphs)
 
     def _reference_query(self, graphs: list[str] | None = None) -> str:
-        """The rdflib plan (`kb.divergence.reference_query`): a belief is any spatial fact or
-        a withdrawal marker; None: one pair given as initial bindings."""
-        spatial = self._spatial_iris()
-        return reference_query(spatial, [*spatial, WITHDRAWN], graphs=graphs)
+        """The rdflib plan (`kb.divergence.reference_query`): she holds a belief about the
+        subjects with a digest (an asserted compared fact); None: one pair given as initial
+        bindings."""
+        return reference_query(self._spatial_iris(), [DIGEST], graphs=graphs)
 
     def _spatial_iris(self) -> list[URIRef]:
-        return [r.iri for r in self._domain.spatial_relations]
+        """The properties divergence compares: every dynamic one (`Program.dynamic`)."""
+        return sorted(self._dynamic)
 
     def match(self, description: Description, agent: str | None = None) -> list[str]:
         """Sorted names of the things matching ``description`` in ``agent``'s view.
@@ -819,23 +1128,81 @@ class KnowledgeBase:
             self._match_cache[key] = query
         return query
 
-    def provenance(self, agent: str, subject: str | None = None) -> list[BeliefRecord]:
-        """Why and when ``agent``'s beliefs (about ``subject``, or all) changed, oldest first."""
+    def provenance(
+        self, agent: str, subject: str | None = None, inferred: bool = False
+    ) -> list[BeliefRecord]:
+        """Why and when ``agent``'s beliefs (about ``subject``, or all) are what they are.
+
+        The records of every change of a human's asserted beliefs, oldest first (perceived,
+        told, injected, withdrawn: the history, so the last record is the latest change).
+        With ``inferred``, then one record per fact the rules currently derive in the agent's
+        graph, of a dynamic property or a domain relation (restatements such as ``isAt`` are
+        left out: `inferences` has every derived fact): ``how="inferred"``, the rule's name in
+        ``rule``, the fact in ``fact``, the premises' time as ``step``, the premises in
+        ``cause``, by subject and fact. The robot has only the latter.
+        """
         with self._lock:
-            human = self._names.resolve(agent, "human", agent=HUMAN)
-            entry = self._names.resolve(subject, "subject") if subject is not None else None
-            rows = self._backend.select(records_query(human.iri, entry.iri if entry else None))
-            records = sorted(rows, key=lambda row: record_seq(row[0] or ""))
-            return [
-                BeliefRecord(
-                    human.name,
-                    self._names.name_of(s) or "",
-                    how_name(how),
-                    int(step or 0),
-                    cause or "",
-                )
-                for _, _, s, how, step, cause in records
-            ]
+            entry, graph = self._view(agent)
+            about = self._names.resolve(subject, "subject") if subject is not None else None
+            found: list[BeliefRecord] = []
+            if entry.agent == HUMAN:
+                rows = self._backend.select(records_query(entry.iri, about.iri if about else None))
+                for _, _, s, how, step, cause in sorted(rows, key=lambda r: record_seq(r[0] or "")):
+                    name = self._names.name_of(s) or ""
+                    found.append(BeliefRecord(entry.name, name, how_name(how), int(step or 0),
+                                              cause or ""))
+            if not inferred:
+                return found
+            for inference in self._inferences(graph, about.iri if about else None, True):
+                found.append(BeliefRecord(
+                    entry.name, inference.subject, "inferred", inference.step,
+                    inference.premises, rule=inference.rule,
+                    fact=(inference.relation, inference.object),
+                ))
+            return found
+
+    def inferences(self, agent: str | None = None, dynamic: bool = False
+                   ) -> dict[str, list[Inference]]:
+        """The facts the rules derive (and nobody asserted) in one agent's graph, or in every
+        agent's (robot first), sorted.
+
+        Args:
+            agent: an agent's id; None: every agent.
+            dynamic: only facts of dynamic properties (the domain's relations and what rules
+                derive from them, `facts` plus the new ones), not the restatements of them
+                under super-properties and equivalent terms (``isAt``).
+        """
+        with self._lock:
+            views = self._views(agent)
+            return {entry.name: self._inferences(graph, None, dynamic) for entry, graph in views}
+
+    def _views(self, agent: str | None) -> list[tuple[Individual, URIRef]]:
+        """One agent's view, or every agent's (the robot first)."""
+        if agent is not None:
+            return [self._view(agent)]
+        views = [self._view(None)] if self._names.agents(ROBOT) else []
+        return views + [self._view(h) for h in self.humans]
+
+    def _inferences(self, graph: URIRef, subject: URIRef | None, dynamic: bool
+                    ) -> list[Inference]:
+        """The derived-only facts of a graph (about one subject), optionally only those of
+        dynamic properties and the domain's relations."""
+        name_of = self._names.name_of
+        keep = self._dynamic | self._assertable if dynamic else None
+        found = []
+        for (s, p, o), support in self._derivations.engine.inferences(graph):
+            if (subject is not None and s != subject) or (keep is not None and p not in keep):
+                continue
+            premises = "; ".join(
+                f"{name_of(str(a)) or a} {local_name(str(b))} {name_of(str(c)) or c}"
+                for a, b, c in support.premises
+            )
+            found.append(Inference(
+                name_of(str(s)) or str(s), self._relation_name(str(p)), name_of(str(o)) or str(o),
+                support.rule.name, support.step, f"{support.rule.name}: {premises}",
+                URIRef(str(p)),
+            ))
+        return found
 
     def provenance_mark(self) -> int:
         """A point in the belief history to come back to with `rewind_provenance`: the
@@ -922,3 +1289,19 @@ class KnowledgeBase:
         """Every quad of the dataset in N-Triples form (for comparing datasets)."""
         with self._lock:
             return set(self._backend.quads())
+
+
+DivergenceRow = tuple[str, str, str, str | None, str | None]
+
+
+def _row(d: Divergence) -> DivergenceRow:
+    return (d.agent, d.subject, d.property, d.robot_value, d.agent_value)
+
+
+def _row_key(row: DivergenceRow) -> tuple[str, ...]:
+    return tuple(v or "" for v in row)
+
+
+def _as_dict(row: DivergenceRow) -> dict[str, str | None]:
+    keys = ("agent", "subject", "property", "robot_value", "agent_value")
+    return dict(zip(keys, row, strict=True))

@@ -135,7 +135,7 @@ class GeometricReasoner:
             told_applied={},
         )
         if kb is not None:
-            kb.subscribe(self._on_change)
+            kb.on_belief_change(self._on_change)
 
     # ------------------------------------------------------------------ names
     def _body(self, name: str) -> int:

@@ -131,12 +131,12 @@ def _knowledge_base(
 
 
 def cmd_facts(args: argparse.Namespace) -> int:
-    from scenarios.app.tables import facts_table
+    from scenarios.app.tables import facts_table, marked_facts
 
     with _knowledge_base(args, play_events=not args.no_events) as kb:
-        facts = kb.facts(args.agent)
+        facts = marked_facts(kb, args.agent)
     if args.json:
-        _print_json({agent: [list(fact) for fact in rows] for agent, rows in facts.items()})
+        _print_json(facts)
     else:
         print(facts_table(facts))
     return 0
@@ -208,6 +208,14 @@ def cmd_sparql(args: argparse.Namespace) -> int:
         print("yes" if result else "no")
     else:
         print(rows_table(result))
+    return 0
+
+
+def cmd_watch(args: argparse.Namespace) -> int:
+    from scenarios.app.watch import watch
+
+    with _world(args, play_events=False) as situation:
+        watch(situation, args.pattern, sys.stdout, agent=args.agent, as_json=args.json)
     return 0
 
 
@@ -485,6 +493,16 @@ def _parser() -> argparse.ArgumentParser:
     export.add_argument("--out", required=True, metavar="FILE.trig|FILE.nq",
                         help="the file to write (atomically); its suffix gives the format")
     export.add_argument("--no-events", action="store_true", help="before the event script")
+
+    watch = command("watch", cmd_watch, "play the event script and print every solution of a "
+                    "pattern as it appears (+) or vanishes (-), in order", json_flag=False,
+                    store=True)
+    watch.add_argument("pattern", metavar="PATTERN",
+                       help='a SPARQL basic graph pattern over one agent\'s graph, e.g. '
+                       '"?x oro:isOn ?t", or "divergence"')
+    watch.add_argument("--agent", help="only this agent's graph (default: every agent)")
+    watch.add_argument("--json", action="store_true",
+                       help='one JSON object per event: {"time", "agent", "added", "removed"}')
 
     validate = command("validate", cmd_validate,
                        "check an ontology or scenario file and report every problem",
