@@ -51,10 +51,13 @@ def did_you_mean(name: str, known: Iterable[str]) -> str | None:
 class OntologyFileError(OntologyError):
     """An ontology file that cannot be read at all (missing, not RDF, a syntax error).
 
-    Carries the file and the reason apart, so that validation can list it as a problem.
+    Carries the file, the line (of a syntax error, else None) and the reason apart, so that
+    validation can list it as a problem; the message is ``FILE:LINE: reason``.
     """
 
-    def __init__(self, file: str, reason: str) -> None:
+    def __init__(self, file: str, reason: str, line: int | None = None) -> None:
         self.file = file
         self.reason = reason
-        super().__init__(f"{file}: {reason}")
+        self.line = line
+        where = f"{file}:{line}" if line is not None else file
+        super().__init__(f"{where}: {reason}")

@@ -26,6 +26,7 @@ from ontology.domain import (
     Relation,
 )
 from ontology.errors import OntologyError, OntologyFileError
+from ontology.locate import TermLines
 from ontology.parsing import Source, core_sources, parse, resolve
 from ontology.schema import Schema, detect_namespace, foreign_namespaces, local_name
 from ontology.validation import Problem, check, format_failure
@@ -90,24 +91,30 @@ def load_sources(sources: list[Source]) -> _Loaded:
     namespace = detect_namespace((graphs[s] for s in sources), foreign) or str(BAHIS._NS)
     schema = Schema(merged, foreign)
     domain_files = [(s.display, graphs[s]) for s in sources]
-    problems = check(schema, domain_files, core_display=core[0].display)
+    lines = {s.display: TermLines.read(s.path, s.format) for s in sources}
+    core_terms = frozenset(term for s in core for term in graphs[s].subjects()
+                           if isinstance(term, URIRef))
+    problems = check(schema, domain_files, core_display=core[0].display, lines=lines,
+                     core_terms=core_terms)
     return _Loaded(merged, schema, namespace, problems)
 
 
-def validate_ontology(path: str | Path) -> list[Problem]:
-    """Every problem of one ontology file (checked together with the core), errors first.
+def validate_ontology(*paths_or_names: str | Path) -> list[Problem]:
+    """Every problem of ontology files (checked together with the core), errors first.
 
     Args:
-        path: a path to a ``.ttl``/``.owl``/``.rdf``/``.nt`` file, or a bundled name.
+        *paths_or_names: paths to ``.ttl``/``.owl``/``.rdf``/``.nt`` files, or bundled names,
+            checked as one domain (as `load_domain` merges them).
 
     Returns:
-        The problems, errors before warnings; an empty list means the file is a valid domain.
-        A file that cannot be read at all gives a single problem without term.
+        The problems, errors before warnings; an empty list means the files are a valid domain.
+        A file that cannot be read at all gives a single problem without term (with the line
+        of a syntax error).
     """
     try:
-        loaded = load_sources([resolve(path)])
+        loaded = load_sources([resolve(item) for item in paths_or_names])
     except OntologyFileError as error:
-        return [Problem(error.file, "", error.reason)]
+        return [Problem(error.file, "", error.reason, line=error.line)]
     return loaded.problems
 
 

@@ -95,7 +95,7 @@ def parse(source: Source) -> Graph:
         raise OntologyFileError(source.display, f"cannot read ({error.strerror})") from None
     cached = _parse_cached(str(source.path.resolve()), stat.st_mtime_ns, stat.st_size)
     if isinstance(cached, str):
-        raise OntologyFileError(source.display, cached)
+        raise OntologyFileError(source.display, *_located(cached))
     graph = Graph()
     for prefix, namespace in cached.namespaces():
         graph.bind(prefix, namespace, override=True, replace=True)
@@ -139,6 +139,14 @@ def _parse_cached(path: str, mtime_ns: int, size: int) -> Graph | str:
     if len(graph) == 0:
         return f"not valid {kind}: no RDF triples (empty, or not an ontology)"
     return graph
+
+
+def _located(reason: str) -> tuple[str, int | None]:
+    """A parse failure's reason without its ``line N:`` part, and N (None without one)."""
+    found = re.match(r"(not valid [^:]+: )line (\d+): (.*)", reason, re.S)
+    if found is None:
+        return reason, None
+    return found.group(1) + found.group(3), int(found.group(2))
 
 
 def _is_owl_xml(text: str) -> bool:

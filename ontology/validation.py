@@ -4,19 +4,24 @@ People author domains by hand or in Protégé and the rest of bahis trusts the `
 so every violation is reported here at once, each naming the file and the term, with what to do:
 a term a person must name without ``rdfs:label``, an individual typed with an unknown class or a
 class outside the core categories, an attribute without range or values, an undeclared (misspelt)
-property, words that name two different things. Errors stop `load_domain`; warnings do not.
+property or core term, words that name two different things, and what no reasoner would accept:
+a ``rdfs:subClassOf`` cycle, a class disjoint with itself or under two disjoint classes, a term
+that is both a class and a property, an individual of two disjoint classes (checked here, along
+``rdfs:subClassOf``, without Java). Errors stop `load_domain`; warnings do not. Each problem
+names its file and, where the file writes the term, its line (`ontology.locate`).
 """
 
 from __future__ import annotations
 
 import enum
-from collections import defaultdict
+from collections import defaultdict, deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from rdflib import OWL, RDF, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
 
 from ontology.errors import did_you_mean
+from ontology.locate import TermLines
 from ontology.schema import (
     CORE_NAMESPACES,
     ROOT_NAMES,
@@ -38,12 +43,21 @@ class Severity(enum.Enum):
 
 @dataclass(frozen=True)
 class Problem:
-    """One violation of the ontology conventions, in one file, about one term."""
+    """One violation of the ontology conventions, in one file, about one term.
+
+    Attributes:
+        file: the file as the user named it.
+        term: the local name of the term concerned (empty for the file as a whole).
+        message: what is wrong and what to do.
+        severity: an error stops `load_domain`, a warning does not.
+        line: the 1-based line where the file writes the term, when it does.
+    """
 
     file: str
     term: str
     message: str
     severity: Severity = Severity.ERROR
+    line: int | None = None
 
     @property
     def is_error(self) -> bool:
@@ -51,7 +65,10 @@ class Problem:
         return self.severity is Severity.ERROR
 
     def __str__(self) -> str:
-        where = f"{self.file}: {self.term}: " if self.term else f"{self.file}: "
+        """``FILE:LINE: TERM: message``, the shape of a scenario's problems (``FILE: TERM:
+        message`` when the line is unknown)."""
+        located = f"{self.file}:{self.line}" if self.line is not None else self.file
+        where = f"{located}: {self.term}: " if self.term else f"{located}: "
         prefix = "warning: " if self.severity is Severity.WARNING else ""
         return f"{where}{prefix}{self.message}"
 
@@ -67,18 +84,37 @@ def format_failure(errors: list[Problem]) -> str:
 
 
 def check(
-    schema: Schema, domain_files: list[tuple[str, Graph]], core_display: str
+    schema: Schema,
+    domain_files: list[tuple[str, Graph]],
+    core_display: str,
+    *,
+    lines: dict[str, TermLines] | None = None,
+    core_terms: frozenset[URIRef] = frozenset(),
 ) -> list[Problem]:
-    """Every problem of the merged graph, attributed to the domain file that defines each term."""
-    return _Checker(schema, domain_files, core_display).run()
+    """Every problem of the merged graph, attributed to the domain file that defines each term.
+
+    Args:
+        schema: the analysis of the merged graph.
+        domain_files: the domain files (as named in messages) and their own graphs.
+        core_display: the name of the core file (for problems of core terms).
+        lines: where each domain file writes its terms (problems then carry a line).
+        core_terms: the terms the core and alignment files define; a term of the core's
+            namespaces outside it is a misspelling (not checked when empty).
+    """
+    return _Checker(schema, domain_files, core_display, lines or {}, core_terms).run()
 
 
 class _Checker:
-    def __init__(self, schema: Schema, files: list[tuple[str, Graph]], core_display: str) -> None:
+    def __init__(self, schema: Schema, files: list[tuple[str, Graph]], core_display: str,
+                 lines: dict[str, TermLines], core_terms: frozenset[URIRef]) -> None:
         self.schema = schema
         self.graph = schema.graph
         self.files = files
         self.core_display = core_display
+        self.lines = lines
+        self.core_terms = core_terms
+        self.unknown_core: set[URIRef] = set()
+        """Misspelt core terms (reported once; classes under them are not reported again)."""
         self.problems: list[Problem] = []
         self.category = schema.category_classes()
         self.attributes = schema.attributes()
@@ -101,13 +137,19 @@ class _Checker:
         return None
 
     def report(self, term: URIRef | None, message: str, warning: bool = False,
-               file: str | None = None) -> None:
+               file: str | None = None, at: URIRef | None = None) -> None:
+        """Record a problem about ``term``, located at the line writing ``at`` (a term of the
+        offending statement) or else the line defining ``term``."""
         where = file or (self.file_of(term) if term is not None else None)
         if where is None:
             where = self.files[0][0] if self.files and term is None else self.core_display
         severity = Severity.WARNING if warning else Severity.ERROR
         name = local_name(term) if term is not None else ""
-        self.problems.append(Problem(where, name, message, severity))
+        located = self.lines.get(where)
+        line = None
+        if located is not None:
+            line = (located.mention(at) if at is not None else None) or located.line(term)
+        self.problems.append(Problem(where, name, message, severity, line))
 
     def in_domain_files(self, term: URIRef) -> bool:
         return any((term, None, None) in graph for _, graph in self.files)
@@ -124,6 +166,10 @@ class _Checker:
 
     # ---------------------------------------------------------------- checks
     def run(self) -> list[Problem]:
+        self.check_core_terms()
+        self.check_class_property_clashes()
+        self.check_cycles()
+        self.check_disjointness()
         self.check_labels()
         self.check_attributes()
         self.check_types()
@@ -135,6 +181,162 @@ class _Checker:
         self.check_not_empty()
         unique = list(dict.fromkeys(self.problems))
         return sorted(unique, key=lambda p: p.severity is not Severity.ERROR)
+
+    def check_core_terms(self) -> None:
+        """A term of the core's namespaces that the core does not define is a misspelling
+        (``bahis:MoveableObject``): the classes under it would fall under no category, and a
+        scenario using them would fail later with a misleading hint. The bahis namespace is
+        closed; an OpenRobots term is reported only when it is close to one the core defines
+        (a domain may use other OpenRobots terms)."""
+        if not self.core_terms:
+            return
+        known: dict[str, list[str]] = defaultdict(list)
+        for term in self.core_terms:
+            known[namespace_of(term)].append(local_name(term))
+        closed = str(BAHIS._NS)
+        for display, graph in self.files:
+            for subject, predicate, value in graph:
+                for term in (subject, value):
+                    if (not isinstance(term, URIRef) or term in self.core_terms
+                            or term in self.unknown_core or namespace_of(term) not in
+                            CORE_NAMESPACES or (term is value and predicate == RDF.type)):
+                        continue  # an unknown type is reported by check_types
+                    namespace = namespace_of(term)
+                    hint = did_you_mean(local_name(term), known[namespace])
+                    if namespace != closed and hint is None:
+                        continue
+                    self.unknown_core.add(term)
+                    prefix = "bahis" if namespace == closed else "oro"
+                    extra = f" (did you mean {prefix}:{hint}?)" if hint else ""
+                    self.report(subject if isinstance(subject, URIRef) else None,
+                                f"refers to {prefix}:{local_name(term)}, which the core does not "
+                                f"define{extra}", file=display, at=term)
+
+    def _under_unknown_core(self, cls: URIRef) -> bool:
+        return bool(self.unknown_core & (self.schema.superclasses(cls) | {cls}))
+
+    def check_class_property_clashes(self) -> None:
+        """A term declared (or used) both as a class and as a property."""
+        both = self.schema.declared_classes() & self.schema.declared_properties()
+        for term in sorted(both):
+            if self.in_domain_files(term):
+                self.unknown_core.add(term)  # not reported again as a class outside the core
+                self.report(term, "is both a class and a property: bahis refers to terms by "
+                                  "local name, so one term cannot be both (use two names)")
+
+    def check_cycles(self) -> None:
+        """``rdfs:subClassOf`` cycles (A under B under A), each reported once."""
+        reported: set[URIRef] = set()
+        for display, graph in self.files:
+            for cls in sorted({c for c in graph.subjects(RDFS.subClassOf)
+                               if isinstance(c, URIRef)}):
+                if cls in reported:
+                    continue
+                path = self._cycle(cls)
+                if path is None:
+                    continue
+                reported.update(path)
+                chain = " -> ".join(local_name(c) for c in [*path, cls])
+                self.report(cls, f"rdfs:subClassOf cycle: {chain} (classes under each other "
+                                 "are one class: keep one, or say owl:equivalentClass)",
+                            file=display)
+
+    def _cycle(self, start: URIRef) -> list[URIRef] | None:
+        """The classes from ``start`` up to the one whose parent is ``start`` again (a
+        breadth-first search, so the shortest cycle), or None."""
+        previous: dict[URIRef, URIRef] = {}
+        todo: deque[URIRef] = deque([start])
+        while todo:
+            node = todo.popleft()
+            for parent in self.graph.objects(node, RDFS.subClassOf):
+                if parent == start and node != start:
+                    path = [node]
+                    while path[-1] != start:
+                        path.append(previous[path[-1]])
+                    return path[::-1]
+                if isinstance(parent, URIRef) and parent != start and parent not in previous:
+                    previous[parent] = node
+                    todo.append(parent)
+        return None
+
+    def _disjoint(self) -> dict[URIRef, set[URIRef]]:
+        """Each class and the classes declared disjoint with it (``owl:disjointWith`` both ways
+        and the members of ``owl:AllDisjointClasses``)."""
+        pairs: dict[URIRef, set[URIRef]] = defaultdict(set)
+        for a, b in self.graph.subject_objects(OWL.disjointWith):
+            if isinstance(a, URIRef) and isinstance(b, URIRef):
+                pairs[a].add(b)
+                pairs[b].add(a)
+        for group in self.graph.subjects(RDF.type, OWL.AllDisjointClasses):
+            for head in self.graph.objects(group, OWL.members):
+                members = self._list(head)
+                for a in members:
+                    pairs[a].update(b for b in members if b != a)
+        return pairs
+
+    def _list(self, head: object) -> list[URIRef]:
+        """The named members of an RDF list (a cyclic or branching list ends where it loops)."""
+        members: list[URIRef] = []
+        seen: set[object] = set()
+        while head is not None and head != RDF.nil and head not in seen:
+            seen.add(head)
+            first = self.graph.value(head, RDF.first)
+            if isinstance(first, URIRef):
+                members.append(first)
+            head = self.graph.value(head, RDF.rest)
+        return members
+
+    def check_disjointness(self) -> None:
+        """A class disjoint with itself, a class under two disjoint classes, an individual of
+        two disjoint classes: each can have no members (what HermiT would call inconsistent or
+        unsatisfiable, found here along ``rdfs:subClassOf`` only)."""
+        disjoint = self._disjoint()
+        if not disjoint:
+            return
+        for display, graph in self.files:
+            for a, b in graph.subject_objects(OWL.disjointWith):
+                if a == b and isinstance(a, URIRef):
+                    self.report(a, "class is declared disjoint with itself (owl:disjointWith): "
+                                   "it can have no members", file=display)
+        declared = self.schema.declared_classes()
+        for cls in sorted(c for c in declared if self.in_domain_files(c)):
+            above = self.schema.superclasses(cls) | {cls}
+            clash = self._clash(above, above, disjoint)
+            if clash is not None:
+                x, y = clash
+                self.report(cls, f"class is under both {local_name(x)} and {local_name(y)}, "
+                                 "which are disjoint (owl:disjointWith): it can have no members")
+        for display, graph in self.files:
+            for subject in sorted({s for s in graph.subjects(RDF.type) if isinstance(s, URIRef)}):
+                types = sorted(t for t in self.graph.objects(subject, RDF.type)
+                               if isinstance(t, URIRef) and t in declared)
+                self._check_individual(subject, types, disjoint, display)
+
+    def _check_individual(self, subject: URIRef, types: list[URIRef],
+                          disjoint: dict[URIRef, set[URIRef]], display: str) -> None:
+        above = {t: self.schema.superclasses(t) | {t} for t in types}
+        for i, first in enumerate(types):
+            for second in types[i + 1:]:
+                clash = self._clash(above[first], above[second], disjoint)
+                if clash is None:
+                    continue
+                x, y = clash
+                because = ("" if {x, y} == {first, second} else
+                           f" ({local_name(x)} and {local_name(y)} are)")
+                self.report(subject, f"is typed {local_name(first)} and {local_name(second)}, "
+                                     f"which the ontology declares disjoint{because}: nothing "
+                                     "can be both", file=display)
+                return
+
+    @staticmethod
+    def _clash(left: frozenset[URIRef] | set[URIRef], right: frozenset[URIRef] | set[URIRef],
+               disjoint: dict[URIRef, set[URIRef]]) -> tuple[URIRef, URIRef] | None:
+        """Two different classes, one from each set, declared disjoint (the first in order)."""
+        for x in sorted(left):
+            for y in sorted(disjoint.get(x, set()) & set(right)):
+                if x != y:
+                    return x, y
+        return None
 
     def check_labels(self) -> None:
         for cls in sorted(self.category):
@@ -182,14 +384,15 @@ class _Checker:
                 self.report(subject if isinstance(subject, URIRef) else None,
                             f"typed with unknown class {local_name(cls)}{extra}: declare it "
                             f"(a owl:Class ; rdfs:subClassOf one of {ROOT_NAMES})")
-            elif not self._acceptable_type(cls):
+            elif not self._acceptable_type(cls) and not self._under_unknown_core(cls):
                 self.report(cls, f"class is the type of {local_name(subject)} but is not under "
                                  f"any core term ({ROOT_NAMES}): add rdfs:subClassOf one of them")
 
     def check_unused_classes(self) -> None:
         for display, graph in self.files:
             for cls in sorted(set(graph.subjects(RDF.type, OWL.Class))):
-                if not isinstance(cls, URIRef) or self._acceptable_type(cls):
+                if (not isinstance(cls, URIRef) or self._acceptable_type(cls)
+                        or self._under_unknown_core(cls)):
                     continue
                 if namespace_of(cls) in self.schema.foreign_namespaces:
                     continue

@@ -20,20 +20,34 @@ def test_bundled_domains_are_consistent_under_hermit(name):
     assert domain.individuals == load_domain(name).individuals
 
 
-@needs_java
-def test_an_inconsistent_domain_is_reported(write_ttl):
+def test_disjoint_types_are_reported_without_java(write_ttl):
     path = write_ttl(VALID_BODY + "ex:Vase owl:disjointWith ex:Sideboard .\n"
                                   "ex:ODD a ex:Vase, ex:Sideboard .\n")
-    load_domain(path)  # RDFS reading does not notice
-    with pytest.raises(OntologyError, match=r"inconsistent under HermiT: ODD is a "):
-        load_domain(path, reason=True)
+    with pytest.raises(OntologyError, match=r"ODD: is typed Sideboard and Vase, which the "
+                                            r"ontology declares disjoint"):
+        load_domain(path)
 
 
 @needs_java
+def test_an_inconsistency_only_hermit_sees_is_reported(write_ttl):
+    """Disjointness reached through owl:equivalentClass, which the RDFS reading does not
+    follow: HermiT finds it."""
+    path = write_ttl(VALID_BODY + 'ex:Jug a owl:Class ; rdfs:subClassOf bahis:MovableObject ; '
+                                  'rdfs:label "jug" .\n'
+                                  "ex:Jar a owl:Class ; owl:equivalentClass ex:Vase .\n"
+                                  "ex:Jar owl:disjointWith ex:Jug .\n"
+                                  "ex:ODD a ex:Vase, ex:Jug .\n")
+    load_domain(path)  # RDFS reading does not notice
+    with pytest.raises(OntologyError, match=r"inconsistent under HermiT"):
+        load_domain(path, reason=True)
+
+
 def test_core_disjointness_is_checked(write_ttl):
     path = write_ttl(VALID_BODY + "ex:CHIMERA a ex:Vase, ex:Sideboard .\n")
-    with pytest.raises(OntologyError, match=r"\bCHIMERA is a MovableObject and a Furniture"):
-        load_domain(path, reason=True)
+    with pytest.raises(OntologyError, match=r"CHIMERA: is typed Sideboard and Vase, which the "
+                                            r"ontology declares disjoint \(Furniture and "
+                                            r"MovableObject are\)"):
+        load_domain(path)
 
 
 @needs_java

@@ -25,15 +25,15 @@ def test_a_valid_small_domain_has_no_problem(write_ttl):
     "name,content,reason",
     [
         ("typo.ttl", PREFIXES + "ex:a ex:b ex:c\nex:d ex:e ex:f .\n",
-         "not valid Turtle: line 8: expected '.'"),
-        ("scenario.ttl", "name: flat\nrooms: []\n", "not valid Turtle: line 1: Prefix"),
+         ":8: not valid Turtle: expected '.'"),
+        ("scenario.ttl", "name: flat\nrooms: []\n", ":1: not valid Turtle: Prefix"),
         ("picture.ttl", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", "not valid Turtle: a binary file"),
         ("latin1.ttl", "@prefix ex: <http://e#> . ex:a ex:b \"caf\xe9\" .".encode("latin-1"),
          "not valid Turtle: not UTF-8"),
         ("empty.ttl", PREFIXES, "no RDF triples"),
         ("page.owl", "<html><body>hello</body></html>", "not valid RDF/XML: no rdf:RDF element"),
         ("broken.rdf", '<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#">\n<a',
-         "not valid RDF/XML: line 2"),
+         ":2: not valid RDF/XML: "),
         ("owlxml.owl", '<?xml version="1.0"?>\n<Ontology xmlns="http://www.w3.org/2002/07/owl#"/>',
          "OWL/XML"),
         ("bad.nt", "<http://a> <http://b> .\n", "not valid N-Triples"),
@@ -47,11 +47,13 @@ def test_unreadable_files_name_the_file_and_the_reason(tmp_path: Path, name, con
         path.write_text(content, encoding="utf-8")
     problems = validate_ontology(path)
     assert len(problems) == 1 and problems[0].file == str(path)
-    assert reason in problems[0].message
+    assert reason in f"{str(path)}:{problems[0].line}: {problems[0].message}" or \
+        reason in problems[0].message
+    assert str(problems[0]).startswith(f"{path}:") and reason in str(problems[0])
     with pytest.raises(OntologyError) as raised:
         load_domain(path)
     message = str(raised.value)
-    assert message.startswith(f"{path}: ") and reason in message
+    assert message.startswith(f"{path}:") and reason in message
     assert "\n" not in message and "Traceback" not in message
 
 
@@ -100,6 +102,23 @@ VIOLATIONS = [
      "task has no rdfs:label"),
     ('<http://example.org/other#Vase> a owl:Class ; rdfs:subClassOf bahis:MovableObject ; '
      'rdfs:label "urn" .', "Vase", "local name Vase names several terms"),
+    # what no reasoner would accept, found without Java
+    ('ex:Jug a owl:Class ; rdfs:label "jug" ;\n    rdfs:subClassOf bahis:MoveableObject .', "Jug",
+     "refers to bahis:MoveableObject, which the core does not define (did you mean "
+     "bahis:MovableObject?)"),
+    ('ex:Jug a owl:Class ; rdfs:subClassOf ex:Pitcher ; rdfs:label "jug" .\n'
+     'ex:Pitcher a owl:Class ; rdfs:subClassOf ex:Ewer, bahis:MovableObject ; rdfs:label "p" .\n'
+     'ex:Ewer a owl:Class ; rdfs:subClassOf ex:Jug ; rdfs:label "ewer" .', "Ewer",
+     "rdfs:subClassOf cycle: Ewer -> Jug -> Pitcher -> Ewer"),
+    ('ex:size a owl:Class, owl:ObjectProperty ; rdfs:label "size" .', "size",
+     "is both a class and a property"),
+    ('ex:Jug a owl:Class ; rdfs:subClassOf bahis:MovableObject ; rdfs:label "jug" .\n'
+     'ex:Jug owl:disjointWith ex:Jug .', "Jug", "class is declared disjoint with itself"),
+    ('ex:Jug a owl:Class ; rdfs:subClassOf ex:Vase, ex:Sideboard ; rdfs:label "jug" .', "Jug",
+     "class is under both Furniture and MovableObject, which are disjoint"),
+    ('ex:Urn a owl:Class ; rdfs:subClassOf bahis:MovableObject ; rdfs:label "urn" .\n'
+     'ex:Urn owl:disjointWith ex:Vase .\nex:ODD a ex:Urn, ex:Vase .', "ODD",
+     "is typed Urn and Vase, which the ontology declares disjoint: nothing can be both"),
 ]
 
 
@@ -110,10 +129,15 @@ def test_violations_name_file_and_term(write_ttl, body, term, message):
     assert found, validate_ontology(path)
     assert found[0].file == str(path)
     assert message in found[0].message
-    assert str(found[0]).startswith(f"{path}: {term}: ")
+    assert str(found[0]).startswith(f"{path}:{found[0].line}: {term}: ")
+    written = path.read_text(encoding="utf-8").splitlines()[found[0].line - 1]
+    if "core does not define" in message:  # the line of the misspelt term itself
+        assert "bahis:MoveableObject" in written
+    else:
+        assert term in written  # the line that writes the term
     with pytest.raises(OntologyError) as raised:
         load_domain(path)
-    assert str(raised.value).startswith(f"{path}: ") and "\n" not in str(raised.value)
+    assert str(raised.value).startswith(f"{path}:") and "\n" not in str(raised.value)
 
 
 def test_every_problem_is_reported_at_once(write_ttl):
@@ -131,7 +155,7 @@ def test_confusing_words_are_warnings(write_ttl):
     problems = validate_ontology(path)
     assert [p.severity for p in problems] == [Severity.WARNING]
     assert "the word 'vase' names several terms: Urn (class), Vase (class)" in problems[0].message
-    assert str(problems[0]).startswith(f"{path}: Urn: warning: ")
+    assert str(problems[0]).startswith(f"{path}:{problems[0].line}: Urn: warning: ")
     load_domain(path)  # warnings do not stop loading
 
 
