@@ -35,6 +35,11 @@ class LoaderConfig:
         door_tolerance_m: how far from both rooms' walls a door's ``at:`` may be.
         yaml_parser: which YAML composer reads the file (`YamlParser`: libyaml's when PyYAML
             has it; "python" for the pure-Python one, the same trees, 6 times slower).
+        overlap_tolerance_m: how far rooms may share floor, furniture interpenetrate or reach
+            past its room's wall, and an agent stand inside furniture, before it is an error.
+        max_length_m: the largest size or coordinate (in absolute value) a file may give:
+            beyond a kilometre the ray caster's single precision loses millimetres, and a value
+            like 1e200 is a typo, not a place.
     """
 
     object_shape: ShapeDef = field(default_factory=lambda: ShapeDef.box((0.15, 0.15, 0.15)))
@@ -42,6 +47,8 @@ class LoaderConfig:
     container_open: bool = False
     door_tolerance_m: float = 0.3
     yaml_parser: YamlParser = "auto"
+    overlap_tolerance_m: float = 0.01
+    max_length_m: float = 1000.0
 
 
 CATEGORY_KINDS: dict[str, frozenset[Kind]] = {
@@ -92,6 +99,13 @@ class Context:
         self.shapes: dict[str, ShapeDef] = {}
         self.rooms_complete = True
         """False when a room could not be built: "outside every room" is then not reported."""
+        self.overlapping_rooms: set[frozenset[str]] = set()
+        """Pairs of rooms whose floors overlap (reported once; their doors are not checked)."""
+
+    @property
+    def max_length(self) -> float:
+        """The largest size or coordinate a file may give (`LoaderConfig.max_length_m`)."""
+        return self.config.max_length_m
 
     def report(self, line: int | None, path: str, message: str) -> None:
         """Record one problem."""
@@ -342,7 +356,8 @@ class Context:
         value = shape.get(kind)
         where = child(path, kind)
         if kind == "box":
-            size = self.checker.vector(value, where, 3, positive=True)
+            size = self.checker.vector(value, where, 3, positive=True,
+                                       limit=self.max_length)
             return ShapeDef.box(size) if size else None
         if kind == "cylinder":
             cylinder = self.checker.mapping(value, where, "{radius: r, height: h}")
@@ -350,9 +365,9 @@ class Context:
                 return None
             self.checker.keys(cylinder, where, ("radius", "height"), ("radius", "height"))
             radius = self.checker.number(cylinder.get("radius"), child(where, "radius"),
-                                         positive=True)
+                                         positive=True, limit=self.max_length)
             height = self.checker.number(cylinder.get("height"), child(where, "height"),
-                                         positive=True)
+                                         positive=True, limit=self.max_length)
             return ShapeDef.cylinder(radius, height) if radius and height else None
         return self._mesh(value, where)
 

@@ -142,13 +142,18 @@ class Checker:
         positive: bool = False,
         non_negative: bool = False,
         what: str = "a number",
+        limit: float | None = None,
     ) -> float | None:
-        """A finite number (``positive``: > 0; ``non_negative``: >= 0)."""
+        """A finite number (``positive``: > 0; ``non_negative``: >= 0; at most ``limit`` metres
+        in absolute value)."""
         if node is None:
             return None
         value = _as_number(node)
         if value is None:
             self.expected(node, path, what)
+            return None
+        if limit is not None and abs(value) > limit:
+            self.report(node.line, path, _beyond(limit, node.text))
             return None
         if positive and value <= 0:
             self.report(node.line, path, f"expected a positive number, got {node.text}")
@@ -159,9 +164,11 @@ class Checker:
         return value
 
     def vector(
-        self, node: YNode | None, path: str, n: int, *, positive: bool = False
+        self, node: YNode | None, path: str, n: int, *, positive: bool = False,
+        limit: float | None = None,
     ) -> tuple[float, ...] | None:
-        """A list of exactly ``n`` finite numbers (all > 0 when ``positive``)."""
+        """A list of exactly ``n`` finite numbers (all > 0 when ``positive``, all at most
+        ``limit`` metres in absolute value)."""
         if node is None:
             return None
         what = f"a list of {n} {'positive ' if positive else ''}numbers"
@@ -178,6 +185,10 @@ class Checker:
         if positive and any(v <= 0 for v in values):
             texts = ", ".join(f"{v:g}" for v in values)
             self.report(node.line, path, f"expected {what}, got [{texts}]")
+            return None
+        if limit is not None and any(abs(v) > limit for v in values):
+            self.report(node.line, path, _beyond(limit, "[" + ", ".join(f"{v:g}" for v in values)
+                                                 + "]"))
             return None
         return tuple(values)
 
@@ -202,6 +213,11 @@ class Checker:
             if word is not None:
                 words.append(word)
         return tuple(words)
+
+
+def _beyond(limit: float, text: str) -> str:
+    return (f"expected sizes and coordinates of at most {limit:g} m, got {text} (a bound of "
+            "bahis: LoaderConfig.max_length_m)")
 
 
 def _as_number(node: YNode) -> float | None:

@@ -25,6 +25,7 @@ from ontology.errors import BahisError, did_you_mean
 from scenarios.errors import Problem, ScenarioError
 from scenarios.format.context import Context, LoaderConfig
 from scenarios.format.fields import Checker
+from scenarios.format.layout import check_layout
 from scenarios.format.model import Scenario
 from scenarios.format.parse_script import read_beliefs, read_events, read_tasks
 from scenarios.format.parse_world import (
@@ -160,6 +161,7 @@ def _build(checker: Checker, root: YNode, path: Path, display: str, domain: Doma
     furniture = read_furniture(ctx, top.get("furniture"), by_id)
     objects = read_objects(ctx, top.get("objects"), by_id)
     robot, humans = read_agents(ctx, top.get("agents"), by_id)
+    check_layout(ctx, rooms, furniture, objects, [*([robot] if robot else []), *humans])
     events = read_events(ctx, top.get("events"))
     beliefs, belief_lines = read_beliefs(ctx, top.get("beliefs"))
     tasks = read_tasks(ctx, top.get("tasks"))

@@ -83,7 +83,7 @@ def _move(ctx: Context, spec: YMap, path: str, base: dict) -> Event | None:
     to = spec.get("to")
     to_room = to_xy = None
     if isinstance(to, YList):
-        to_xy = ctx.checker.vector(to, child(path, "to"), 2)
+        to_xy = ctx.checker.vector(to, child(path, "to"), 2, limit=ctx.max_length)
     elif to is not None:
         to_room = ctx.ref(to, child(path, "to"), ("room",), "room")
     yaw = ctx.checker.number(spec.get("yaw_deg"), child(path, "yaw_deg"))
@@ -98,7 +98,7 @@ def _look(ctx: Context, spec: YMap, path: str, base: dict) -> Event | None:
     at = spec.get("at")
     at_id = at_xyz = None
     if isinstance(at, YList):
-        at_xyz = ctx.checker.vector(at, child(path, "at"), 3)
+        at_xyz = ctx.checker.vector(at, child(path, "at"), 3, limit=ctx.max_length)
     elif at is not None:
         at_id = ctx.ref(at, child(path, "at"), THINGS, "thing")
         if at_id is not None and at_id == agent:
@@ -121,10 +121,10 @@ def _place(ctx: Context, spec: YMap, path: str, base: dict) -> Event | None:
                  kind=Kind.SUPPORT)
     inside = ctx.ref(spec.get("in"), child(path, "in"), ("furniture", "object"), "container",
                      kind=Kind.CONTAINER)
-    at = ctx.checker.vector(spec.get("at"), child(path, "at"), 3)
+    at = ctx.checker.vector(spec.get("at"), child(path, "at"), 3, limit=ctx.max_length)
     if inside is not None and inside == obj:
         ctx.report(spec.value_line("in"), child(path, "in"), f"{obj} cannot be in itself")
-    offset = ctx.checker.vector(spec.get("offset"), child(path, "offset"), 2)
+    offset = ctx.checker.vector(spec.get("offset"), child(path, "offset"), 2, limit=ctx.max_length)
     if "offset" in spec and "on" not in spec:
         ctx.report(spec.key_line("offset"), child(path, "offset"),
                    "an offset goes with on: (a shift from the support's centre)")

@@ -15,6 +15,7 @@ from types import MappingProxyType
 from ontology.domain import Kind
 from scenarios.format.context import Context
 from scenarios.format.fields import child
+from scenarios.format.layout import check_rooms
 from scenarios.format.model import AgentDef, DoorDef, FurnitureDef, ObjectDef, RoomDef, ShapeDef
 from scenarios.format.yaml_lines import YList, YMap, YNode, YScalar
 
@@ -52,9 +53,10 @@ def read_rooms(ctx: Context, node: YNode | None) -> list[RoomDef]:
         ctx.checker.keys(room, path, ROOM_KEYS, ("id", "min", "max"))
         room_id = ctx.declare(room, path, "room")
         cls = ctx.class_of(room, path, "room", room_id)
-        low = ctx.checker.vector(room.get("min"), child(path, "min"), 2)
-        high = ctx.checker.vector(room.get("max"), child(path, "max"), 2)
-        height = ctx.checker.number(room.get("height"), child(path, "height"), positive=True)
+        low = ctx.checker.vector(room.get("min"), child(path, "min"), 2, limit=ctx.max_length)
+        high = ctx.checker.vector(room.get("max"), child(path, "max"), 2, limit=ctx.max_length)
+        height = ctx.checker.number(room.get("height"), child(path, "height"), positive=True,
+                                     limit=ctx.max_length)
         if height is None and "height" not in room:
             height = ctx.config.room_height_m
         labels = ctx.checker.words(room.get("label"), child(path, "label"))
@@ -69,6 +71,7 @@ def read_rooms(ctx: Context, node: YNode | None) -> list[RoomDef]:
                                  labels, room.line))
         else:
             ctx.rooms_complete = False
+    check_rooms(ctx, rooms)
     return rooms
 
 
@@ -82,12 +85,16 @@ def read_doors(ctx: Context, node: YNode | None, rooms: dict[str, RoomDef]) -> l
             continue
         ctx.checker.keys(door, path, DOOR_KEYS, ("between", "at", "width"))
         between = _two_refs(ctx, door.get("between"), child(path, "between"), ("room",), "room")
-        at = ctx.checker.vector(door.get("at"), child(path, "at"), 2)
-        width = ctx.checker.number(door.get("width"), child(path, "width"), positive=True)
-        height = ctx.checker.number(door.get("height"), child(path, "height"), positive=True)
+        at = ctx.checker.vector(door.get("at"), child(path, "at"), 2, limit=ctx.max_length)
+        width = ctx.checker.number(door.get("width"), child(path, "width"), positive=True,
+                                   limit=ctx.max_length)
+        height = ctx.checker.number(door.get("height"), child(path, "height"), positive=True,
+                                    limit=ctx.max_length)
         if between is None or at is None or width is None or (height is None and "height" in door):
             continue
         pair = [rooms.get(between[0]), rooms.get(between[1])]
+        if frozenset(between) in ctx.overlapping_rooms:
+            continue  # reported as overlapping rooms: no shared wall to check the door against
         if pair[0] is not None and pair[1] is not None:
             tolerance = ctx.config.door_tolerance_m
             if not all(_wall_distance(room, at) <= tolerance for room in pair):
@@ -119,7 +126,8 @@ def read_furniture(ctx: Context, node: YNode | None, rooms: dict[str, RoomDef]
         cls = ctx.class_of(piece, path, "furniture", thing_id)
         if thing_id and cls:
             ctx.classify(thing_id, cls)
-        position = ctx.checker.vector(piece.get("position"), child(path, "position"), 2)
+        position = ctx.checker.vector(piece.get("position"), child(path, "position"), 2,
+                                       limit=ctx.max_length)
         room = _room_of(ctx, piece, path, position, rooms)
         yaw = _yaw(ctx, piece, path)
         shape = _shape(ctx, piece, path, cls, required=True)
@@ -178,12 +186,13 @@ def _object(ctx: Context, path: str, obj: YMap, thing_id: str | None, cls: str |
     on = ctx.ref(obj.get("on"), child(path, "on"), ("furniture",), "furniture", kind=Kind.SUPPORT)
     inside = ctx.ref(obj.get("in"), child(path, "in"), ("furniture", "object"), "container",
                      kind=Kind.CONTAINER)
-    position = ctx.checker.vector(obj.get("position"), child(path, "position"), 3)
+    position = ctx.checker.vector(obj.get("position"), child(path, "position"), 3,
+                                  limit=ctx.max_length)
     if position is not None and _outside(ctx, position, rooms):
         ctx.report(obj.value_line("position"), child(path, "position"),
                    f"{_xy(position)} is not inside any room")
         position = None
-    offset = ctx.checker.vector(obj.get("offset"), child(path, "offset"), 2)
+    offset = ctx.checker.vector(obj.get("offset"), child(path, "offset"), 2, limit=ctx.max_length)
     if "offset" in obj and "on" not in obj:
         ctx.report(obj.key_line("offset"), child(path, "offset"),
                    "an offset goes with on: (a shift from the support's centre)")
@@ -251,7 +260,8 @@ def _agent(ctx: Context, node: YNode | None, path: str, rooms: dict[str, RoomDef
         return None
     ctx.checker.keys(agent, path, AGENT_KEYS, ("id", "position"))
     agent_id = ctx.declare(agent, path, "robot" if is_robot else "human")
-    position = ctx.checker.vector(agent.get("position"), child(path, "position"), 2)
+    position = ctx.checker.vector(agent.get("position"), child(path, "position"), 2,
+                                   limit=ctx.max_length)
     if position is not None and _outside(ctx, position, rooms):
         ctx.report(agent.value_line("position"), child(path, "position"),
                    f"{_xy(position)} is not inside any room")
@@ -261,7 +271,9 @@ def _agent(ctx: Context, node: YNode | None, path: str, rooms: dict[str, RoomDef
     for key in values:
         if key not in agent:
             continue
-        value = ctx.checker.number(agent.get(key), child(path, key), positive=key != "yaw_deg")
+        value = ctx.checker.number(agent.get(key), child(path, key), positive=key != "yaw_deg",
+                                   limit=None if key in ("yaw_deg", "fov_deg") else
+                                   ctx.max_length)
         if value is None:
             ok = False
         elif key == "fov_deg" and value > 360:

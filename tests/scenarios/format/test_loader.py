@@ -656,6 +656,58 @@ def test_geometry_that_does_not_fit(tmp_path, old, new, snippet, expected):
     assert error(tmp_path, text) == f"{tmp_path / 's.yaml'}:{line(text, snippet)}: {expected}"
 
 
+@pytest.mark.parametrize(
+    ("old", "new", "snippet", "expected"),
+    [
+        ("position: [8, 3], shape", "position: [6.2, 1.1], shape", "{id: TOY_BOX",
+         "furniture[2].position: TOY_BOX overlaps BEDSIDE_TABLE (furniture[1], line 10) by "
+         "0.3 m: furniture cannot interpenetrate"),
+        ("room: KITCHEN, position: [2, 2]", "room: KITCHEN, position: [4.7, 2]", "[4.7, 2]",
+         "furniture[0].position: KITCHEN_TABLE crosses a wall of KITCHEN: its footprint spans "
+         "[4.1, 1.6] to [5.3, 2.4], the room [0, 0] to [5, 4]"),
+        ("{id: BOB, position: [1, 1]}", "{id: BOB, position: [2.1, 2.1]}", "[2.1, 2.1]",
+         "agents.humans[1].position: [2.1, 2.1] is inside KITCHEN_TABLE (furniture[0], line 9): "
+         "an agent stands on the floor, beside furniture"),
+        ("on: BEDSIDE_TABLE}", "on: BEDSIDE_TABLE, offset: [0.3, 0]}", "offset: [0.3",
+         "objects[0].offset: [0.3, 0] puts BROWN_BOOK's centre off BEDSIDE_TABLE's top, so it "
+         "would not be on it (keep the offset |dx| <= 0.25 and |dy| <= 0.2)"),
+        ("colour: red, in: TOY_BOX}", "colour: red, in: TOY_BOX, shape: {box: [0.3, 0.3, 0.9]}}",
+         "box: [0.3, 0.3, 0.9]",
+         "objects[2].in: RED_BALL (0.9 m high) does not fit in TOY_BOX (0.4 m high): its centre "
+         "would be above the top, so it would not be in it"),
+        ("shape: {box: [1.2, 0.8, 0.75]}", "shape: {box: [1e200, 0.8, 0.75]}", "1e200",
+         "furniture[0].shape.box: expected sizes and coordinates of at most 1000 m, got "
+         "[1e+200, 0.8, 0.75] (a bound of bahis: LoaderConfig.max_length_m)"),
+        ("{id: ROBOT, position: [3, 1]}", "{id: ROBOT, position: [3, 1], reach_m: 1e200}",
+         "1e200", "agents.robot.reach_m: expected sizes and coordinates of at most 1000 m, got "
+                  "1e200 (a bound of bahis: LoaderConfig.max_length_m)"),
+    ],
+    ids=["furniture-overlap", "furniture-wall", "agent-in-furniture", "offset-off-support",
+         "too-big-for-container", "huge-furniture", "huge-reach"],
+)
+def test_geometry_a_person_would_see_is_wrong(tmp_path, old, new, snippet, expected):
+    text = edit(old, new)
+    assert problems(tmp_path, text) == [f"{tmp_path / 's.yaml'}:{line(text, snippet)}: "
+                                        f"{expected}"]
+
+
+def test_overlapping_rooms_are_reported_as_such_not_as_a_door_fault(tmp_path):
+    text = edit("{id: BEDROOM, min: [5, 0], max: [9, 4]}", "{id: BEDROOM, min: [4, 0], max: [9, 4]}")
+    assert problems(tmp_path, text) == [
+        f"{tmp_path / 's.yaml'}:5: rooms[1]: BEDROOM overlaps KITCHEN (rooms[0], line 4): their "
+        "floors share [4, 0] to [5, 4]; rooms may share a wall, not floor"]
+
+
+def test_furniture_flush_with_walls_and_each_other_is_fine(tmp_path):
+    """Touching is not overlapping: a table against the wall, a box against the table, a
+    rotated table whose corners stay inside, an object at the very edge of its support."""
+    text = edit("room: KITCHEN, position: [2, 2]", "room: KITCHEN, position: [4.4, 2]")
+    text = edit("{open: false}}", "{open: false}}\n  - {id: SIDE, type: Table, room: KITCHEN, "
+                "position: [3.5, 2], yaw_deg: 90, shape: {box: [0.8, 0.6, 0.7]}}", text)
+    text = edit("on: BEDSIDE_TABLE}", "on: BEDSIDE_TABLE, offset: [0.25, -0.2]}", text)
+    assert problems(tmp_path, text) == []
+
+
 # ---------------------------------------------------------------- events, beliefs, tasks
 
 
