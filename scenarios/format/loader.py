@@ -16,10 +16,12 @@ raises the first (in file order) as a `ScenarioError`.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 from types import MappingProxyType
 
-from ontology import load_domain
+from ontology import Problem as OntologyProblem
+from ontology import load_domain, validate_ontology
 from ontology.domain import Domain
 from ontology.errors import BahisError, did_you_mean
 from scenarios.errors import Problem, ScenarioError
@@ -43,6 +45,7 @@ SUFFIXES = (".yaml", ".yml")
 TOP_KEYS = ("name", "ontology", "namespace", "shapes", "rooms", "doors", "furniture", "objects",
             "agents", "events", "beliefs", "tasks")
 REQUIRED_KEYS = ("ontology", "rooms", "furniture", "objects", "agents")
+_CANNOT_LOAD = "cannot load the ontology: "
 _IRI = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:\S*[#/:]$")
 
 
@@ -96,8 +99,37 @@ def validate_scenario(
     return _load(path, domain, config or LoaderConfig())[1]
 
 
-def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig
-          ) -> tuple[Scenario | None, list[Problem]]:
+def validate_with_ontology(
+    path: str | Path, *, config: LoaderConfig | None = None
+) -> list[Problem | OntologyProblem]:
+    """Every problem of a scenario file and of the ontology files it names (what ``bahis
+    validate`` prints).
+
+    The ontology's problems come first (warnings included, with their own file and line), then
+    the scenario's in file order; a scenario whose ontology has errors also says, at its
+    ``ontology:`` line, that it cannot load it.
+
+    Args:
+        path: a path to a ``.yaml`` file or a bundled scenario name.
+        config: as in `load_scenario`.
+    """
+    sources: list[str | Path] = []
+    problems = _load(path, None, config or LoaderConfig(), sources)[1]
+    found: list[Problem | OntologyProblem] = []
+    if sources:
+        try:
+            found.extend(validate_ontology(*sources))
+        except BahisError:
+            pass  # an unknown bundled name: the scenario's ontology: line says so
+    if any(p.is_error for p in found):  # listed: the scenario only says where it names them
+        problems = [replace(p, message="cannot load the ontology: its errors are listed above")
+                    if p.field == "ontology" and p.message.startswith(_CANNOT_LOAD) else p
+                    for p in problems]
+    return [*found, *problems]
+
+
+def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig,
+          sources: list[str | Path] | None = None) -> tuple[Scenario | None, list[Problem]]:
     try:
         path, display = _resolve(name_or_path)
     except ScenarioError as error:
@@ -120,7 +152,7 @@ def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig
         return None, problems
     checker = Checker(display)
     checker.problems.extend(problems)
-    scenario = _build(checker, root, path, display, domain, config)
+    scenario = _build(checker, root, path, display, domain, config, sources)
     found = sorted(checker.problems, key=lambda p: p.line or 0)
     return (scenario if not found else None), found
 
@@ -143,7 +175,7 @@ def _resolve(name_or_path: str | Path) -> tuple[Path, str]:
 
 
 def _build(checker: Checker, root: YNode, path: Path, display: str, domain: Domain | None,
-           config: LoaderConfig) -> Scenario | None:
+           config: LoaderConfig, sources: list[str | Path] | None = None) -> Scenario | None:
     top = checker.mapping(root, "", "a mapping of scenario keys (ontology, rooms, furniture, "
                           "objects, agents, ...)")
     if top is None:
@@ -151,7 +183,7 @@ def _build(checker: Checker, root: YNode, path: Path, display: str, domain: Doma
     checker.keys(top, "", TOP_KEYS, REQUIRED_KEYS)
     top = _with_misspelt_sections(top)
     name = checker.string(top.get("name"), "name", "a name") if "name" in top else path.stem
-    domain = _domain(checker, top, path, display, domain)
+    domain = _domain(checker, top, path, display, domain, sources)
     namespace = _namespace(checker, top, domain)
     ctx = Context(checker, domain, path.parent, config)
     shapes = read_shapes(ctx, top.get("shapes"))
@@ -200,9 +232,10 @@ def _with_misspelt_sections(top: YMap) -> YMap:
     return YMap(tuple(entries), top.line)
 
 
-def _domain(checker: Checker, top: YMap, path: Path, display: str, domain: Domain | None
-            ) -> Domain | None:
-    """Load ``ontology:`` (a bundled name, a path relative to the file, or a list of them)."""
+def _domain(checker: Checker, top: YMap, path: Path, display: str, domain: Domain | None,
+            resolved: list[str | Path] | None = None) -> Domain | None:
+    """Load ``ontology:`` (a bundled name, a path relative to the file, or a list of them);
+    the names and paths it gives are appended to ``resolved``."""
     node = top.get("ontology")
     if node is None:
         return domain
@@ -223,10 +256,12 @@ def _domain(checker: Checker, top: YMap, path: Path, display: str, domain: Domai
             sources.append(as_path if as_path.is_absolute() else base / as_path)
         else:
             sources.append(name)
+    if resolved is not None:
+        resolved.extend(sources)
     try:
         return load_domain(*sources)
     except BahisError as error:
-        checker.report(node.line, "ontology", f"cannot load the ontology: {error}")
+        checker.report(node.line, "ontology", f"{_CANNOT_LOAD}{error}")
         return None
 
 
@@ -242,4 +277,5 @@ def _namespace(checker: Checker, top: YMap, domain: Domain | None) -> str | None
     return namespace
 
 
-__all__ = ["DATA_DIR", "bundled_scenarios", "load_scenario", "validate_scenario"]
+__all__ = ["DATA_DIR", "bundled_scenarios", "load_scenario", "validate_scenario",
+           "validate_with_ontology"]

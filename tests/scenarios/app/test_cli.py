@@ -168,7 +168,56 @@ def test_validate_lists_every_problem_at_once(capsys, tmp_path: Path):
     assert any("extra_key" in p for p in problems)
 
 
-def test_validate_accepts_the_bundled_files(capsys):
-    assert run(capsys, "validate", str(FLAT_YAML))[0] == 0
-    onto = Path(__file__).resolve().parents[3] / "ontology" / "data" / "flat.ttl"
-    assert run(capsys, "validate", str(onto))[0] == 0
+REPO = Path(__file__).resolve().parents[3]
+SHIPPED = sorted(
+    [*(REPO / "scenarios" / "data").glob("*.yaml"), *(REPO / "examples").glob("*.yaml"),
+     *(p for p in (REPO / "ontology" / "data").glob("*.ttl"))],
+    key=str)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_validate_accepts_every_bundled_scenario_example_and_ontology(capsys, path: Path):
+    code, out, err = run(capsys, "validate", str(path))
+    assert (code, out.strip(), err) == (0, f"{path}: ok", "")
+
+
+def test_validate_accepts_the_bundled_names(capsys):
+    from ontology import bundled_names
+    from scenarios import bundled_scenarios
+
+    for name in [*bundled_scenarios(), *bundled_names()]:
+        assert run(capsys, "validate", name) == (0, f"{name}: ok\n", "")
+
+
+def test_validate_a_bundled_scenario_name_checks_the_scenario(capsys, tmp_path: Path,
+                                                                monkeypatch):
+    """``bahis validate flat`` is the scenario flat (and its ontology), not only the domain."""
+    import scenarios.format.loader as loader
+
+    text = FLAT_YAML.read_text(encoding="utf-8")
+    bad = text.replace("on: BEDSIDE_TABLE}", "on: BEDSIDE_TABLE, offset: [3, 0]}", 1)
+    assert bad != text
+    (tmp_path / "flat.yaml").write_text(bad, encoding="utf-8")
+    monkeypatch.setattr(loader, "DATA_DIR", tmp_path)
+    code, out, _ = run(capsys, "validate", "flat")
+    assert code == 2
+    assert "flat.yaml:" in out and "puts BROWN_BOOK's centre off BEDSIDE_TABLE's top" in out
+
+
+def test_validate_a_scenario_lists_its_ontology_problems(capsys, tmp_path: Path):
+    (tmp_path / "mine.ttl").write_text(
+        "@prefix ex: <http://example.org/mine#> .\n"
+        "@prefix bahis: <https://w3id.org/bahis/core#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        'ex:Pot a owl:Class ; rdfs:label "pot" ;\n'
+        "    rdfs:subClassOf bahis:MoveableObject .\n", encoding="utf-8")
+    text = FLAT_YAML.read_text(encoding="utf-8").replace("ontology: flat", "ontology: mine.ttl", 1)
+    (tmp_path / "s.yaml").write_text(text, encoding="utf-8")
+    code, out, _ = run(capsys, "validate", str(tmp_path / "s.yaml"))
+    assert code == 2
+    lines = out.splitlines()
+    assert lines[0] == (f"{tmp_path / 'mine.ttl'}:6: Pot: refers to bahis:MoveableObject, "
+                        "which the core does not define (did you mean bahis:MovableObject?)")
+    assert any(line.endswith("ontology: cannot load the ontology: its errors are listed above")
+               for line in lines)

@@ -692,7 +692,7 @@ def test_geometry_a_person_would_see_is_wrong(tmp_path, old, new, snippet, expec
 
 
 def test_overlapping_rooms_are_reported_as_such_not_as_a_door_fault(tmp_path):
-    text = edit("{id: BEDROOM, min: [5, 0], max: [9, 4]}", "{id: BEDROOM, min: [4, 0], max: [9, 4]}")
+    text = edit("{id: BEDROOM, min: [5, 0]", "{id: BEDROOM, min: [4, 0]")
     assert problems(tmp_path, text) == [
         f"{tmp_path / 's.yaml'}:5: rooms[1]: BEDROOM overlaps KITCHEN (rooms[0], line 4): their "
         "floors share [4, 0] to [5, 4]; rooms may share a wall, not floor"]
