@@ -11,6 +11,7 @@ their words all come from the `Domain`.
 from __future__ import annotations
 
 import re
+from collections import Counter, defaultdict
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,11 @@ class LoaderConfig:
         door_tolerance_m: how far from both rooms' walls a door's ``at:`` may be.
         yaml_parser: which YAML composer reads the file (`YamlParser`: libyaml's when PyYAML
             has it; "python" for the pure-Python one, the same trees, 6 times slower).
+        suggestion_budget: how many known ids the did-you-means of one file may compare
+            against in all (each unknown name costs as many as there are ids it could be, about
+            20 microseconds each); past it, unknown ids are reported without a suggestion, so
+            that a file with hundreds of thousands of distinct unknown ids is checked in
+            linear time.
         overlap_tolerance_m: how far rooms may share floor, furniture interpenetrate or reach
             past its room's wall, and an agent stand inside furniture, before it is an error.
         max_length_m: the largest size or coordinate (in absolute value) a file may give:
@@ -49,6 +55,7 @@ class LoaderConfig:
     yaml_parser: YamlParser = "auto"
     overlap_tolerance_m: float = 0.01
     max_length_m: float = 1000.0
+    suggestion_budget: int = 50_000
 
 
 CATEGORY_KINDS: dict[str, frozenset[Kind]] = {
@@ -91,11 +98,23 @@ class Context:
         self.config = config
         self.things: dict[str, Thing] = {}
         """Every declared id; changed only through `declare` and `classify`."""
-        self._ids: dict[tuple[tuple[str, ...], Kind | None], tuple[str, ...]] = {}
-        self._unknown: dict[tuple[str, str, tuple[str, ...], Kind | None], str] = {}
-        """`ids` and the messages of unknown references, kept until the next declaration or
-        class: rebuilding the ids and their did-you-mean at every unknown reference made a
-        file with many of them quadratic (a misspelt support is usually referenced often)."""
+        self._by_category: dict[str, list[Thing]] = defaultdict(list)
+        self._position: dict[str, int] = {}
+        self._declared: Counter[str] = Counter()
+        self._classified: Counter[str] = Counter()
+        """How many ids (and classes of ids) each category has been given so far: the version
+        of its id list."""
+        self._ids: dict[tuple[tuple[str, ...], Kind | None],
+                        tuple[tuple[int, ...], tuple[str, ...]]] = {}
+        self._unknown: dict[tuple[str, str, tuple[str, ...], Kind | None],
+                            tuple[tuple[int, ...], str]] = {}
+        """`ids` and the messages of unknown references, with the versions of the categories
+        they were computed from: they stay valid until an id of those categories is declared
+        (or classified, for a kind). Rebuilding them at every unknown reference made a file
+        with many of them quadratic (each furniture's ``room:`` after each declaration)."""
+        self._suggestions_left = config.suggestion_budget
+        """How many known ids did-you-means may still compare against (see
+        `LoaderConfig.suggestion_budget`)."""
         self.shapes: dict[str, ShapeDef] = {}
         self.rooms_complete = True
         """False when a room could not be built: "outside every room" is then not reported."""
@@ -128,27 +147,37 @@ class Context:
             self.report(id_node.line, child(path, "id"), f"duplicate id {name!r} (already "
                         f"{_NOUN[first.category]} at {first.path}, line {first.line})")
             return None
-        self.things[name] = Thing(name, category, id_node.line, path)
-        self._forget()
+        thing = self.things[name] = Thing(name, category, id_node.line, path)
+        self._by_category[category].append(thing)
+        self._position[name] = len(self._position)
+        self._declared[category] += 1
         return name
 
     def classify(self, thing_id: str, cls: str) -> None:
         """Record the ontology class of a declared id."""
-        self.things[thing_id].cls = cls
-        self._forget()
+        thing = self.things[thing_id]
+        thing.cls = cls
+        self._classified[thing.category] += 1
 
-    def _forget(self) -> None:
-        self._ids.clear()
-        self._unknown.clear()
+    def _version(self, categories: tuple[str, ...], kind: Kind | None) -> tuple[int, ...]:
+        declared = tuple(self._declared[c] for c in categories)
+        if kind is None:
+            return declared
+        return declared + tuple(self._classified[c] for c in categories)
 
     def ids(self, *categories: str, kind: Kind | None = None) -> tuple[str, ...]:
-        """Declared ids of some categories (and of a kind, when their class is known)."""
+        """Declared ids of some categories (and of a kind, when their class is known), in
+        declaration order."""
         key = (categories, kind)
-        found = self._ids.get(key)
-        if found is None:
-            found = self._ids[key] = tuple(
-                t.id for t in self.things.values() if t.category in categories
-                and (kind is None or self._has_kind(t, kind) is not False))
+        version = self._version(categories, kind)
+        cached = self._ids.get(key)
+        if cached is not None and cached[0] == version:
+            return cached[1]
+        things = [t for c in dict.fromkeys(categories) for t in self._by_category[c]]
+        if len(set(categories)) > 1:  # in declaration order, as a person reads the file
+            things.sort(key=lambda t: self._position[t.id])
+        found = tuple(t.id for t in things if kind is None or self._has_kind(t, kind) is not False)
+        self._ids[key] = (version, found)
         return found
 
     def kinds(self, thing_id: str) -> frozenset[Kind] | None:
@@ -202,12 +231,7 @@ class Context:
         categories = tuple(categories)
         thing = self.things.get(name)
         if thing is None:
-            key = (what, name, categories, kind)
-            message = self._unknown.get(key)
-            if message is None:
-                message = self._unknown[key] = str(
-                    UnknownNameError(what, name, self.ids(*categories, kind=kind)))
-            self.report(line, path, message)
+            self.report(line, path, self._unknown_message(what, name, categories, kind))
             return None
         if thing.category not in categories:
             self.report(line, path, f"{name!r} is {_NOUN[thing.category]}, not {_a(what)}")
@@ -217,6 +241,24 @@ class Context:
                         f"ontology{_KIND_HINT.get(kind, '')}")
             return None
         return name
+
+    def _unknown_message(self, what: str, name: str, categories: tuple[str, ...],
+                         kind: Kind | None) -> str:
+        """``unknown furniture 'X' (did you mean Y?)``, computed once per name and version of
+        the ids; past the suggestion budget, without the did-you-mean."""
+        key = (what, name, categories, kind)
+        version = self._version(categories, kind)
+        cached = self._unknown.get(key)
+        if cached is not None and cached[0] == version:
+            return cached[1]
+        known = self.ids(*categories, kind=kind)
+        if self._suggestions_left > 0:  # the first one always gets its did-you-mean
+            self._suggestions_left -= len(known)
+        else:
+            known = ()
+        message = str(UnknownNameError(what, name, known))
+        self._unknown[key] = (version, message)
+        return message
 
     # ------------------------------------------------------------ classes and attributes
 
