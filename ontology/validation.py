@@ -180,7 +180,8 @@ class _Checker:
         self.check_words()
         self.check_not_empty()
         unique = list(dict.fromkeys(self.problems))
-        return sorted(unique, key=lambda p: p.severity is not Severity.ERROR)
+        return sorted(unique, key=lambda p: (p.severity is not Severity.ERROR, p.file,
+                                             p.line or 0))
 
     def check_core_terms(self) -> None:
         """A term of the core's namespaces that the core does not define is a misspelling
