@@ -37,10 +37,9 @@ class LoaderConfig:
         yaml_parser: which YAML composer reads the file (`YamlParser`: libyaml's when PyYAML
             has it; "python" for the pure-Python one, the same trees, 6 times slower).
         suggestion_budget: how many known ids the did-you-means of one file may compare
-            against in all (each unknown name costs as many as there are ids it could be, about
-            20 microseconds each); past it, unknown ids are reported without a suggestion, so
-            that a file with hundreds of thousands of distinct unknown ids is checked in
-            linear time.
+            against in all (each unknown name costs as many as there are ids it could be);
+            past it, unknown ids are reported without a suggestion, so that a file with
+            hundreds of thousands of distinct unknown ids is checked in linear time.
         overlap_tolerance_m: how far rooms may share floor, furniture interpenetrate or reach
             past its room's wall, and an agent stand inside furniture, before it is an error.
         max_length_m: the largest size or coordinate (in absolute value) a file may give:
