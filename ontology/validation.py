@@ -114,7 +114,8 @@ class _Checker:
         self.lines = lines
         self.core_terms = core_terms
         self.unknown_core: set[URIRef] = set()
-        """Misspelt core terms (reported once; classes under them are not reported again)."""
+        """Terms already reported as misspelt core terms (or as both a class and a property):
+        reported once, and the classes under them are not reported again as outside the core."""
         self.problems: list[Problem] = []
         self.category = schema.category_classes()
         self.attributes = schema.attributes()
@@ -315,6 +316,8 @@ class _Checker:
 
     def _check_individual(self, subject: URIRef, types: list[URIRef],
                           disjoint: dict[URIRef, set[URIRef]], display: str) -> None:
+        if len(types) < 2:
+            return
         above = {t: self.schema.superclasses(t) | {t} for t in types}
         for i, first in enumerate(types):
             for second in types[i + 1:]:

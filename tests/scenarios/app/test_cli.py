@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -166,6 +167,17 @@ def test_validate_lists_every_problem_at_once(capsys, tmp_path: Path):
     assert len(problems) >= 3
     assert any("BEDSIDE_TABEL" in p for p in problems) and any("Bok" in p for p in problems)
     assert any("extra_key" in p for p in problems)
+
+
+def test_yaml_and_turtle_errors_have_one_shape(capsys, tmp_path: Path):
+    """``FILE:LINE: message`` for a YAML syntax error and a Turtle one alike."""
+    (tmp_path / "bad.yaml").write_text("rooms: [\n  {id: A\n", encoding="utf-8")
+    turtle = "@prefix ex: <http://e#> .\nex:a ex:b ex:c\nex:d ex:e ex:f .\n"
+    (tmp_path / "bad.ttl").write_text(turtle, encoding="utf-8")
+    for name, kind in (("bad.yaml", "invalid YAML"), ("bad.ttl", "not valid Turtle")):
+        code, out, _ = run(capsys, "validate", str(tmp_path / name))
+        assert code == 2
+        assert re.fullmatch(rf"{re.escape(str(tmp_path / name))}:\d+: {kind}: .+", out.strip())
 
 
 REPO = Path(__file__).resolve().parents[3]
