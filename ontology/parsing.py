@@ -128,7 +128,7 @@ def parse(source: Source, limits: ParseLimits | None = None) -> Graph:
     cached = _parse_cached(str(source.path.resolve()), stat.st_mtime_ns, stat.st_size,
                            limits or ParseLimits())
     if isinstance(cached, str):
-        raise OntologyFileError(source.display, cached)
+        raise OntologyFileError(source.display, *_located(cached))
     graph = Graph()
     for prefix, namespace in cached.namespaces():
         graph.bind(prefix, namespace, override=True, replace=True)
@@ -289,6 +289,14 @@ def _xml_entities(text: str, limits: ParseLimits) -> str | None:
                     f"{limits.max_entity_expansion:,} characters "
                     "(ParseLimits.max_entity_expansion; an entity bomb?)")
     return None
+
+
+def _located(reason: str) -> tuple[str, int | None]:
+    """A parse failure's reason without its ``line N:`` part, and N (None without one)."""
+    found = re.match(r"(not valid [^:]+: )line (\d+): (.*)", reason, re.S)
+    if found is None:
+        return reason, None
+    return found.group(1) + found.group(3), int(found.group(2))
 
 
 def _is_owl_xml(text: str) -> bool:

@@ -95,13 +95,8 @@ def outcomes(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, str], 
         return dict(pool.map(one, list(jobs())))
 
 
-SEMANTIC_XFAIL = pytest.mark.xfail(strict=True, reason="semantic check lands with the validate "
-                                   "branch")
-
-
 def _param(case: Case, command: str) -> object:
-    marks = [SEMANTIC_XFAIL] if case.semantic else []
-    return pytest.param(case.name, command, id=f"{case.name}-{command}", marks=marks)
+    return pytest.param(case.name, command, id=f"{case.name}-{command}")
 
 
 @pytest.mark.parametrize(("case", "command"),
