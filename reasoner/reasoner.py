@@ -355,6 +355,17 @@ class GeometricReasoner:
         self._state.sight.viewer_changed(name)
         self._state.view_dirty.add(name)
 
+    def set_head_height(self, name: str, height: float) -> None:
+        """Set the height of an agent's eyes (metres above the floor), e.g. from perception."""
+        agent = self._agent(name)
+        if not (math.isfinite(height) and height > 0):
+            raise ReasonerError(f"set_head_height {name}: expected a positive height, got "
+                                f"{height}")
+        agent.head = float(height)
+        self._reach.set_agent(name, agent.xy, agent.head)
+        self._state.sight.viewer_changed(name)
+        self._state.view_dirty.add(name)
+
     def look_at(self, name: str, target: str | Sequence[float]) -> None:
         """Turn an agent's head towards a body, another agent's head, or a point ``[x, y(, z)]``."""
         agent = self._agent(name)

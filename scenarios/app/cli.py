@@ -169,6 +169,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_serve(args: argparse.Namespace) -> int:
+    from scenarios.app.serve.run import serve
+
+    situation = _situation(args, play_events=not args.no_events)
+    return serve(situation, host=args.host, port=args.port, token=args.token,
+                 policy_file=args.policy_file, out=sys.stderr)
+
+
+def _port(text: str) -> int:
+    value = int(text)
+    if not 0 < value < 65536:
+        raise argparse.ArgumentTypeError(f"expected a port number in 1-65535, got {text}")
+    return value
+
+
 def _fraction(text: str) -> float:
     value = float(text)
     if not 0.0 <= value <= 1.0:
@@ -282,6 +297,17 @@ def _parser() -> argparse.ArgumentParser:
                       help="write the robot's turns as DIR/turn-NN.wav (espeak-ng)")
     chat.add_argument("--voice", default="en-us", help="espeak-ng voice of the robot "
                       "(default en-us)")
+
+    serve = command("serve", cmd_serve, "serve the world, the knowledge base and dialogue "
+                    "sessions over HTTP, with a live page", json_flag=False)
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="the address to bind (default 127.0.0.1: this machine only)")
+    serve.add_argument("--port", type=_port, default=8000, help="the port (default 8000)")
+    serve.add_argument("--token", help="the bearer token every state-changing request needs "
+                       "(default: none)")
+    serve.add_argument("--no-events", action="store_true",
+                       help="start before the event script (default: after it)")
+    serve.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt sessions")
 
     simulate = command("simulate", cmd_simulate, "simulated dialogues with metrics")
     simulate.add_argument("--policy", required=True,

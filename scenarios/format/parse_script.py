@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 from ontology.domain import Kind, Relation
 from ontology.errors import UnknownNameError
+from scenarios.errors import Problem, ScenarioError
 from scenarios.format.context import Context
 from scenarios.format.fields import child
 from scenarios.format.model import (
@@ -21,6 +22,7 @@ from scenarios.format.model import (
     MoveEvent,
     OpenEvent,
     PlaceEvent,
+    Scenario,
     SwapEvent,
     TaskDef,
     TellEvent,
@@ -345,3 +347,38 @@ def _task_target(ctx: Context, spec: YMap, path: str, action: str | None) -> str
 
 
 __all__ = ["read_beliefs", "read_events", "read_tasks"]
+
+
+def read_event(scenario: Scenario, document: str, file: str) -> Event:
+    """One event given on its own (``{"move": "ALICE", "to": "BEDROOM"}`` as YAML or JSON
+    text), read against the ids of a loaded scenario, as the script's events are.
+
+    Raises:
+        ScenarioError: the first problem, in one line (``file: event.to: unknown room ...``).
+    """
+    from scenarios.format.context import LoaderConfig, Thing
+    from scenarios.format.fields import Checker
+    from scenarios.format.yaml_lines import parse_yaml
+
+    root, problems = parse_yaml(document, file)
+    checker = Checker(file)
+    checker.problems.extend(problems)
+    ctx = Context(checker, scenario.domain, scenario.path.parent, LoaderConfig())
+    declared = [(r, "room") for r in scenario.rooms]
+    declared += [(f, "furniture") for f in scenario.furniture]
+    declared += [(o, "object") for o in scenario.objects]
+    for thing, category in declared:
+        ctx.things[thing.id] = Thing(thing.id, category, 0, "", thing.type)
+    ctx.things[scenario.robot.id] = Thing(scenario.robot.id, "robot", 0, "")
+    for human in scenario.humans:
+        ctx.things[human.id] = Thing(human.id, "human", 0, "")
+    event = None
+    if not checker.problems:
+        spec = checker.mapping(root, "event", 'an event mapping such as {"move": "ALICE", '
+                               '"to": "KITCHEN"}')
+        if spec is not None:
+            event = _event(ctx, spec, "event")
+    if event is None or checker.problems:
+        problems = checker.problems or [Problem(file, None, "event", "not an event")]
+        raise ScenarioError(problems[0], problems)
+    return event

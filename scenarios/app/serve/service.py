@@ -1,0 +1,435 @@
+"""The service behind ``bahis serve``: one situation, its dialogue sessions, and what changed.
+
+Everything that reads or writes the world goes through one lock (`Service.lock`), so a reader
+never sees half of an update: a perception post rewrites the robot's graph and then every
+human's, and a divergence read waits for both. Writes are short (one reasoner update), which
+is what makes a single writer enough here.
+
+What changed is learnt from the knowledge base's own subscriptions (`kb.KnowledgeBase.subscribe`):
+one per domain relation (``facts`` events: the solutions added and removed per agent) and the
+built-in ``"divergence"`` one (``divergence`` events: rows appeared and resolved). They are
+collected while the lock is held, so each write publishes exactly what *it* changed, in order,
+to every listener (the stream), together with ``world`` (the new true poses) and ``turn``
+(a dialogue turn) events.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import threading
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from his import DialogueManager, SystemTurn
+from kb.rules.subscriptions import Event as KBEvent
+from ontology.errors import BahisError, UnknownNameError
+from scenarios.app.serve import plan
+from scenarios.world.situation import Situation
+
+Listener = Callable[[str, dict[str, Any]], None]
+"""Receives every published event: its type (``facts``, ``divergence``, ``turn``, ``world``)
+and its data."""
+
+POLICIES = ("hdc", "ba-hdc", "learnt", "ba-learnt")
+
+
+class RequestError(BahisError, ValueError):
+    """A request the service refuses; ``status`` is the HTTP status (400, 401, 403, 404...)."""
+
+    def __init__(self, message: str, status: int = 400) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+@dataclass(frozen=True)
+class ServiceConfig:
+    """How the service runs.
+
+    Attributes:
+        max_sessions: dialogue sessions kept at once (the oldest finished one is dropped to
+            make room; when none is finished a new one is refused with 429).
+        policy_file: the trained policy the ``learnt`` / ``ba-learnt`` sessions load.
+    """
+
+    max_sessions: int = 64
+    policy_file: str | None = None
+
+
+@dataclass
+class Session:
+    """One dialogue: its manager (its own policy and user) and the turns so far."""
+
+    id: str
+    user: str
+    policy: str
+    manager: DialogueManager
+    turns: list[dict[str, Any]]
+    seen_step: int
+    failed: str | None = None
+
+    def as_json(self) -> dict[str, Any]:
+        """The session as ``GET /api/dialogues/{id}`` answers it."""
+        return {"id": self.id, "user": self.user, "policy": self.policy,
+                "done": self.manager.done, "failed": self.failed, "turns": self.turns}
+
+
+class Net:
+    """What a sequence of additions and removals changed in the end (each item once)."""
+
+    def __init__(self) -> None:
+        self.added: dict[Any, None] = {}
+        self.removed: dict[Any, None] = {}
+
+    def add(self, items: Any) -> None:
+        """Items that appeared (cancelling an earlier removal)."""
+        for item in items:
+            if self.removed.pop(item, 0) == 0:
+                self.added[item] = None
+
+    def remove(self, items: Any) -> None:
+        """Items that went (cancelling an earlier addition)."""
+        for item in items:
+            if self.added.pop(item, 0) == 0:
+                self.removed[item] = None
+
+    def added_sorted(self) -> list[Any]:
+        """The net additions, sorted."""
+        return sorted(self.added, key=str)
+
+    def removed_sorted(self) -> list[Any]:
+        """The net removals, sorted."""
+        return sorted(self.removed, key=str)
+
+    def __bool__(self) -> bool:
+        return bool(self.added or self.removed)
+
+
+# ---------------------------------------------------------------------- reading inputs
+def _field(document: Mapping[str, Any], key: str, where: str, kind: type | tuple[type, ...],
+           what: str, required: bool = True) -> Any:
+    value = document.get(key)
+    if value is None:
+        if required:
+            raise RequestError(f"{where}.{key}: missing (expected {what})")
+        return None
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise RequestError(f"{where}.{key}: expected {what}, got {json.dumps(value)[:60]}")
+    return value
+
+
+def _vector(document: Mapping[str, Any], key: str, where: str, size: int,
+            required: bool = True) -> tuple[float, ...] | None:
+    value = _field(document, key, where, list, f"a list of {size} numbers", required)
+    if value is None:
+        return None
+    if len(value) != size or not all(isinstance(v, int | float) and not isinstance(v, bool)
+                                     and math.isfinite(v) for v in value):
+        raise RequestError(f"{where}.{key}: expected a list of {size} finite numbers, got "
+                           f"{json.dumps(value)[:60]}")
+    return tuple(float(v) for v in value)
+
+
+def _mapping(document: Any, where: str, keys: tuple[str, ...]) -> Mapping[str, Any]:
+    if not isinstance(document, dict):
+        raise RequestError(f"{where}: expected a JSON object, got {json.dumps(document)[:60]}")
+    unknown = sorted(set(document) - set(keys))
+    if unknown:
+        raise RequestError(f"{where}.{unknown[0]}: unknown field (expected one of "
+                           f"{', '.join(keys)})")
+    return document
+
+
+class Service:
+    """The world of one scenario, served.
+
+    Args:
+        situation: a loaded (and usually played) situation.
+        config: limits and policies.
+
+    Example:
+        >>> from scenarios.world.situation import load_scenario
+        >>> situation = Situation(load_scenario("flat"))
+        >>> _ = situation.play()
+        >>> service = Service(situation)
+        >>> sorted({row["subject"] for row in service.divergence("ALICE")})
+        ['BROWN_BOOK']
+        >>> service.close()
+    """
+
+    def __init__(self, situation: Situation, config: ServiceConfig | None = None) -> None:
+        self.situation = situation
+        self.config = config or ServiceConfig()
+        self.lock = threading.RLock()
+        self._listeners: list[Listener] = []
+        self._sessions: dict[str, Session] = {}
+        self._ids = itertools.count(1)
+        self._batch: list[tuple[str, KBEvent]] = []
+        kb = situation.kb
+        self._subscriptions: list[int] = []
+        for name, relation in sorted(kb.domain.relations.items()):
+            self._subscriptions.append(kb.subscribe(
+                [("?s", f"<{relation.iri}>", "?o")],
+                lambda event, name=name: self._batch.append((name, event)), on="both"))
+        self._subscriptions.append(kb.subscribe(
+            "divergence", lambda event: self._batch.append(("divergence", event)), on="both"))
+
+    def close(self) -> None:
+        """Ends the knowledge-base subscriptions."""
+        with self.lock:
+            for subscription in self._subscriptions:
+                self.situation.kb.unsubscribe(subscription)
+            self._subscriptions = []
+
+    # ------------------------------------------------------------------ listeners
+    def listen(self, listener: Listener) -> Callable[[], None]:
+        """Calls ``listener(type, data)`` for every event published; returns the function that
+        stops it. Listeners are called with the lock held, in the order of the writes."""
+        with self.lock:
+            self._listeners.append(listener)
+
+        def stop() -> None:
+            with self.lock:
+                if listener in self._listeners:
+                    self._listeners.remove(listener)
+
+        return stop
+
+    def _publish(self, kind: str, data: dict[str, Any]) -> None:
+        for listener in list(self._listeners):
+            listener(kind, data)
+
+    def _flush(self, world_changed: bool) -> list[dict[str, Any]]:
+        """Publishes what the last write changed; returns its ``facts`` changes."""
+        batch, self._batch = self._batch, []
+        step = self.situation.step
+        # one write may be several knowledge-base updates (the robot's graph, then each
+        # human's): what appeared and went again within the write cancels out
+        facts_net: dict[str, Net] = {}
+        rows_net: dict[str, Net] = {}
+        for name, event in batch:
+            if name == "divergence":
+                net = rows_net.setdefault(event.agent, Net())
+                net.add(tuple(r.items()) for r in event.added)
+                net.remove(tuple(r.items()) for r in event.removed)
+            else:
+                net = facts_net.setdefault(event.agent, Net())
+                net.add((r.get("s"), name, r.get("o")) for r in event.added)
+                net.remove((r.get("s"), name, r.get("o")) for r in event.removed)
+        facts = [{"agent": agent, "time": step, "added": [list(f) for f in net.added_sorted()],
+                  "removed": [list(f) for f in net.removed_sorted()]}
+                 for agent, net in facts_net.items() if net]
+        for entry in facts:
+            self._publish("facts", entry)
+        for agent, net in rows_net.items():
+            if net:
+                self._publish("divergence", {
+                    "agent": agent, "time": step,
+                    "appeared": [dict(r) for r in net.added_sorted()],
+                    "resolved": [dict(r) for r in net.removed_sorted()]})
+        if world_changed:
+            self._publish("world", {"time": step, "objects": plan.objects_json(self.situation),
+                                    "agents": plan.agents_json(self.situation)})
+        return facts
+
+    # ------------------------------------------------------------------ reads
+    def _agent(self, agent: str | None, humans_only: bool = False) -> str | None:
+        if agent is None:
+            return None
+        known = self.situation.humans if humans_only else (self.situation.robot,
+                                                           *self.situation.humans)
+        if agent not in known:
+            raise UnknownNameError("human" if humans_only else "agent", agent, known)
+        return agent
+
+    def agents(self) -> list[dict[str, Any]]:
+        """``GET /api/agents``."""
+        with self.lock:
+            return plan.agents_json(self.situation)
+
+    def world(self) -> dict[str, Any]:
+        """``GET /api/world``."""
+        with self.lock:
+            return plan.world_json(self.situation)
+
+    def facts(self, agent: str | None = None) -> dict[str, list[list[str]]]:
+        """``GET /api/facts``: the ``bahis facts --json`` document."""
+        from scenarios.app.tables import marked_facts
+
+        with self.lock:
+            return marked_facts(self.situation.kb, self._agent(agent))
+
+    def divergence(self, agent: str | None = None) -> list[dict[str, str | None]]:
+        """``GET /api/divergence``: the ``bahis divergence --json`` document."""
+        with self.lock:
+            return [d.as_dict() for d in
+                    self.situation.kb.divergences(self._agent(agent, humans_only=True))]
+
+    def beliefs(self, agent: str) -> list[dict[str, Any]]:
+        """``GET /api/beliefs``: where a human believes the objects are."""
+        with self.lock:
+            return plan.beliefs_json(self.situation, str(self._agent(agent, humans_only=True)))
+
+    def sparql(self, query: str) -> list[dict[str, str | None]] | bool:
+        """A read-only query (the caller has checked it is one)."""
+        with self.lock:
+            return self.situation.kb.sparql(query)
+
+    # ------------------------------------------------------------------ writes
+    def perceive(self, document: Any) -> dict[str, Any]:
+        """``POST /api/perception``: new true poses, then one reasoner update."""
+        body = _mapping(document, "perception", ("objects", "agents"))
+        objects = _field(body, "objects", "perception", list, "a list of objects", False) or []
+        agents = _field(body, "agents", "perception", list, "a list of agents", False) or []
+        situation = self.situation
+        known = [o.id for o in situation.scenario.objects]
+        moves: list[tuple[str, tuple[float, ...], float | None]] = []
+        for i, entry in enumerate(objects):
+            where = f"perception.objects[{i}]"
+            item = _mapping(entry, where, ("id", "position", "yaw_deg"))
+            name = _field(item, "id", where, str, "an object id")
+            if name not in known:
+                raise UnknownNameError("object", name, known)
+            position = _vector(item, "position", where, 3)
+            yaw = _field(item, "yaw_deg", where, (int, float), "a number", False)
+            moves.append((name, position or (), None if yaw is None else float(yaw)))
+        walks: list[tuple[str, tuple[float, ...], float | None, float | None]] = []
+        for i, entry in enumerate(agents):
+            where = f"perception.agents[{i}]"
+            item = _mapping(entry, where, ("id", "position", "yaw_deg", "head_height"))
+            name = str(self._agent(_field(item, "id", where, str, "an agent id")))
+            position = _vector(item, "position", where, 2)
+            yaw = _field(item, "yaw_deg", where, (int, float), "a number", False)
+            head = _field(item, "head_height", where, (int, float), "a number", False)
+            if head is not None and not 0 < head < 3:
+                raise RequestError(f"{where}.head_height: expected metres in (0, 3), got {head}")
+            walks.append((name, position or (), None if yaw is None else float(yaw),
+                          None if head is None else float(head)))
+        if not moves and not walks:
+            raise RequestError("perception: nothing perceived (give objects or agents)")
+        with self.lock:
+            reasoner = situation.reasoner
+            for name, position, yaw in moves:
+                reasoner.set_pose(name, position, yaw)
+            for name, position, yaw, head in walks:
+                reasoner.move_agent(name, position, yaw_deg=yaw)
+                if head is not None:
+                    reasoner.set_head_height(name, head)
+            situation.step += 1
+            report = reasoner.update(step=situation.step, cause="perception (POST /api/perception)")
+            changed = self._flush(world_changed=True)
+            return {"time": situation.step, "changed": changed,
+                    "perceived": {h: list(s) for h, s in report.perceived.items() if s},
+                    "withdrawn": {h: list(s) for h, s in report.withdrawn.items() if s}}
+
+    def event(self, document: Any) -> dict[str, Any]:
+        """``POST /api/events``: one scenario event, in its YAML shape as JSON."""
+        from scenarios.format.parse_script import read_event
+
+        event = read_event(self.situation.scenario, json.dumps(document), "POST /api/events")
+        with self.lock:
+            report = self.situation.apply(event)
+            changed = self._flush(world_changed=True)
+            return {"time": self.situation.step, "event": event.describe(), "changed": changed,
+                    "perceived": {h: list(s) for h, s in report.perceived.items() if s},
+                    "withdrawn": {h: list(s) for h, s in report.withdrawn.items() if s}}
+
+    # ------------------------------------------------------------------ dialogues
+    def open_dialogue(self, document: Any) -> dict[str, Any]:
+        """``POST /api/dialogues``: a new session, answered with the greeting."""
+        from scenarios.app.chat import make_manager
+
+        body = _mapping(document, "dialogue", ("user", "policy"))
+        user = _field(body, "user", "dialogue", str, "a human's id", False)
+        policy = _field(body, "policy", "dialogue", str, "a policy name", False) or "ba-hdc"
+        if policy not in POLICIES:
+            from ontology.errors import did_you_mean
+
+            hint = did_you_mean(policy, POLICIES)
+            raise RequestError(f"dialogue.policy: unknown policy {policy!r}"
+                               + (f" (did you mean {hint}?)" if hint else "")
+                               + f"; expected one of {', '.join(POLICIES)}")
+        if user is not None:
+            self._agent(user, humans_only=True)
+        with self.lock:
+            self._make_room()
+            manager = make_manager(self.situation, policy, user, self.config.policy_file)
+            session = Session(f"d{next(self._ids)}", manager.user, policy, manager, [],
+                              self.situation.step)
+            turn = self._record(session, manager.start(), None, None)
+            self._sessions[session.id] = session
+            return {"id": session.id, "user": session.user, "policy": policy, "turn": turn}
+
+    def _make_room(self) -> None:
+        if len(self._sessions) < self.config.max_sessions:
+            return
+        for sid, session in self._sessions.items():
+            if session.manager.done or session.failed:
+                del self._sessions[sid]
+                return
+        raise RequestError(f"too many open dialogues ({self.config.max_sessions}): finish one",
+                           status=429)
+
+    def session(self, sid: str) -> Session:
+        """A session by id (404 when there is none)."""
+        with self.lock:
+            found = self._sessions.get(sid)
+            if found is None:
+                raise RequestError(f"unknown dialogue {sid!r}", status=404)
+            return found
+
+    def dialogues(self) -> list[dict[str, Any]]:
+        """``GET /api/dialogues``: the open sessions, without their turns."""
+        with self.lock:
+            return [{"id": s.id, "user": s.user, "policy": s.policy, "done": s.manager.done,
+                     "turns": len(s.turns)} for s in self._sessions.values()]
+
+    def turn(self, sid: str, document: Any) -> dict[str, Any]:
+        """``POST /api/dialogues/{id}/turns``: the user's turn, answered with the robot's; an
+        executed command is run in the world (and the observers' beliefs follow)."""
+        from scenarios.world.execution import execute
+
+        body = _mapping(document, "turn", ("text", "gesture"))
+        text = _field(body, "text", "turn", str, "the user's words")
+        gesture = _field(body, "gesture", "turn", str, "an individual's id or null", False)
+        with self.lock:
+            session = self.session(sid)
+            if session.failed:
+                raise RequestError(f"dialogue {sid} failed earlier ({session.failed}): open a "
+                                   "new one", status=409)
+            if session.manager.done:
+                raise RequestError(f"dialogue {sid} is over: open a new one", status=409)
+            if gesture is not None and gesture not in self.situation.kb.individuals():
+                raise UnknownNameError("gesture target", gesture,
+                                       self.situation.kb.individuals())
+            manager = session.manager
+            if session.seen_step != self.situation.step:
+                manager.refresh()  # the world changed since its last turn
+            try:
+                answer = manager.respond(text, gesture)
+            except BahisError:
+                raise
+            except Exception as error:  # noqa: BLE001 - one session's crash stays in it
+                session.failed = f"{type(error).__name__}: {error}"
+                raise RequestError(f"dialogue {sid} failed: {session.failed}",
+                                   status=500) from None
+            executed = None
+            if answer.executed is not None:
+                report = execute(self.situation, answer.executed)
+                executed = report.as_dict()
+            session.seen_step = self.situation.step
+            turn = self._record(session, answer, text, gesture, executed)
+            self._flush(world_changed=executed is not None)
+            return turn
+
+    def _record(self, session: Session, answer: SystemTurn, text: str | None,
+                gesture: str | None, executed: dict[str, Any] | None = None) -> dict[str, Any]:
+        turn = answer.as_json()
+        session.turns.append({"user": text, "gesture": gesture, "system": turn,
+                              "execution": executed})
+        self._publish("turn", {"dialogue": session.id, "user": session.user, "text": text,
+                               "gesture": gesture, "system": turn, "done": answer.done,
+                               "execution": executed})
+        return turn
