@@ -15,6 +15,7 @@ import json
 from collections.abc import AsyncIterator, Awaitable, Callable
 from importlib import resources
 from typing import Any
+from urllib.parse import parse_qs
 
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
@@ -121,12 +122,12 @@ class Web:
                 raise RequestError("sparql: SPARQL Update is refused: this endpoint is "
                                    "read-only", status=403)
             if kind == "application/x-www-form-urlencoded":
-                form = await request.form()
+                # parsed here: Starlette's form parser needs python-multipart
+                form = parse_qs((await request.body()).decode("utf-8", errors="replace"))
                 if "update" in form:
                     raise RequestError("sparql: SPARQL Update is refused: this endpoint is "
                                        "read-only", status=403)
-                value = form.get("query")
-                query = value if isinstance(value, str) else None
+                query = form["query"][0] if "query" in form else None
             elif kind in ("application/sparql-query", "text/plain", ""):
                 query = (await request.body()).decode("utf-8", errors="replace")
             else:
