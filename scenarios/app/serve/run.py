@@ -60,7 +60,16 @@ def serve(situation: Situation, host: str = "127.0.0.1", port: int = 8000,
                   "(Ctrl-C stops)\n")
         out.flush()
     config = uvicorn.Config(app, host=host, port=port, log_level="warning",
-                            timeout_graceful_shutdown=2, access_log=False)
-    uvicorn.Server(config).run()
+                            timeout_graceful_shutdown=5, access_log=False)
+
+    class Server(uvicorn.Server):
+        """Ends the event streams as soon as it is told to stop (they never end by
+        themselves, and uvicorn waits for open responses)."""
+
+        def handle_exit(self, sig: int, frame: object) -> None:
+            app.state.web.end_streams()
+            super().handle_exit(sig, frame)  # type: ignore[arg-type]
+
+    Server(config).run()
     service.close()
     return 0

@@ -52,6 +52,18 @@ class Web:
     def __init__(self, service: Service, token: str | None = None) -> None:
         self.service = service
         self.token = token
+        self._streams: set[Callable[[], None]] = set()
+        self._loop: asyncio.AbstractEventLoop | None = None
+
+    def end_streams(self) -> None:
+        """Ends every open event stream (the server is stopping); safe from any thread and
+        from a signal handler."""
+        if self._loop is not None and self._streams:
+            self._loop.call_soon_threadsafe(self._end_all)
+
+    def _end_all(self) -> None:
+        for end in list(self._streams):
+            end()
 
     # ------------------------------------------------------------------ plumbing
     def _authorised(self, request: Request) -> None:
@@ -150,7 +162,7 @@ class Web:
                 raise RequestError(f"stream: limit must be a positive integer, got "
                                    f"{limit_text!r}")
             limit = int(limit_text)
-        loop = asyncio.get_running_loop()
+        loop = self._loop = asyncio.get_running_loop()
         queue: asyncio.Queue[tuple[str, dict[str, Any]] | None] = asyncio.Queue(STREAM_QUEUE)
 
         def put(item: tuple[str, dict[str, Any]] | None) -> None:
@@ -164,7 +176,18 @@ class Web:
         def listener(kind: str, data: dict[str, Any]) -> None:
             loop.call_soon_threadsafe(put, (kind, data))
 
-        stop = self.service.listen(listener)
+        unlisten = self.service.listen(listener)
+
+        def stop() -> None:
+            unlisten()
+            self._streams.discard(end)
+
+        def end() -> None:
+            stop()
+            queue._queue.clear()  # type: ignore[attr-defined]  # the end goes first
+            queue.put_nowait(("end", {}))
+
+        self._streams.add(end)
         return StreamingResponse(self._events(request, queue, stop, limit),
                                  media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache",
@@ -189,6 +212,8 @@ class Web:
                     yield "event: overflow\ndata: {}\n\n"
                     return
                 kind, data = item
+                if kind == "end":
+                    return
                 sent += 1
                 yield f"id: {sent}\nevent: {kind}\ndata: {json.dumps(data)}\n\n"
         finally:
@@ -243,7 +268,8 @@ def make_app(service: Service, token: str | None = None) -> Starlette:
         detail = error.detail if isinstance(error, HTTPException) else "internal error"
         return _error(f"{request.method} {request.url.path}: {detail}", status)
 
-    app = Starlette(routes=Web(service, token).routes(),
-                    exception_handlers={HTTPException: http_error})
+    web = Web(service, token)
+    app = Starlette(routes=web.routes(), exception_handlers={HTTPException: http_error})
     app.state.service = service
+    app.state.web = web
     return app

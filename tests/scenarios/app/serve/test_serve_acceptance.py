@@ -1,0 +1,105 @@
+"""The acceptance script: ``bahis serve flat`` in its own process (a real uvicorn on a free
+loopback port), driven by the Python client.
+
+The server starts before the event script (``--no-events``): ALICE is in the bedroom and sees
+BROWN_BOOK on her bedside table. A perception post walks her to the living room, facing north;
+a second one moves BROWN_BOOK from the bedside table onto the kitchen table, which she cannot
+see: her divergence appears in the stream and in ``/api/divergence``, a dialogue as ALICE gets
+the inform-divergent-belief answer, ``/api/sparql`` answers a SELECT across graphs and refuses
+an UPDATE, and a write without the token is 401.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from scenarios.app.client import Client, ClientError
+
+ROOT = Path(__file__).resolve().parents[4]
+TOKEN = "acceptance-token"
+START_TIMEOUT_S = 120.0
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@pytest.fixture
+def server():
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--no-events",
+         "--port", str(port), "--token", TOKEN],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    url = f"http://127.0.0.1:{port}"
+    client = Client(url, token=TOKEN, timeout=60)
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while True:
+        try:
+            client.agents()
+            break
+        except ClientError:
+            if process.poll() is not None or time.monotonic() > deadline:
+                process.kill()
+                out, err = process.communicate()
+                pytest.fail(f"the server did not start: {err[-2000:]}")
+            time.sleep(0.2)
+    yield client, process
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def test_the_acceptance_script(server):
+    client, process = server
+    assert client.divergence("ALICE") == []
+    with client.stream(timeout=60) as stream:
+        client.perceive(agents=[{"id": "ALICE", "position": [6.8, 2.6], "yaw_deg": 90}])
+        answer = client.perceive(objects=[{"id": "BROWN_BOOK", "position": [2.0, 3.0, 0.75]}])
+        assert "ALICE" not in answer["perceived"]
+        appeared = None
+        for event in stream:
+            if event.type == "divergence" and event.data["agent"] == "ALICE":
+                appeared = event.data["appeared"]
+                break
+    expected = {"agent": "ALICE", "subject": "BROWN_BOOK", "property": "isOn",
+                "robot_value": "KITCHEN_TABLE", "agent_value": "BEDSIDE_TABLE"}
+    assert expected in appeared
+    assert expected in client.divergence("ALICE")
+    assert [d.as_dict() for d in client.divergences("ALICE")] == client.divergence("ALICE")
+
+    dialogue = client.dialogue("ALICE", policy="ba-hdc")
+    assert dialogue.greeting["summary_action"] == "greet"
+    turn = dialogue.say("bring me the book on my bedside table")
+    assert turn["summary_action"] == "inform-divergent-belief"
+    assert "kitchen" in turn["text"]
+
+    rows = client.sparql("SELECT ?g ?place WHERE { GRAPH ?g { ?book oro:isOn ?place . "
+                         "FILTER(STRENDS(STR(?book), 'BROWN_BOOK')) } }")
+    places = {row["g"].rsplit(":", 1)[-1]: row["place"].rsplit("#", 1)[-1] for row in rows}
+    assert places["ALICE"] == "BEDSIDE_TABLE" and places["robot"] == "KITCHEN_TABLE"
+    with pytest.raises(ClientError) as refused:
+        client.sparql("DELETE WHERE { GRAPH ?g { ?s ?p ?o } }")
+    assert refused.value.status == 403
+    assert expected in client.divergence("ALICE")  # the update did nothing
+
+    anonymous = Client(client.url)
+    with pytest.raises(ClientError) as unauthorised:
+        anonymous.perceive(agents=[{"id": "ALICE", "position": [11.0, 1.5]}])
+    assert unauthorised.value.status == 401
+    assert process.poll() is None
