@@ -26,6 +26,7 @@ nav:
       - Rules and subscriptions: rules.md
       - The experiment and report.md: experiment.md
       - Speech in and out: speech.md
+      - Serving the knowledge base: serve.md
   - Reference:
       - Command line: cli.md
       - Python API:
