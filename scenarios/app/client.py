@@ -7,7 +7,7 @@ queries, perception and event inputs, dialogue sessions, and the live event stre
 
     bahis = Client("http://127.0.0.1:8000", token="s3cret")
     for d in bahis.divergences("ALICE"):
-        print(d.as_dict())    # {'agent': 'ALICE', 'subject': 'BROWN_BOOK', 'property': 'inZone', ...}
+        print(d.as_dict())    # {'agent': 'ALICE', 'subject': 'BROWN_BOOK', ...}
 
     with bahis.stream() as events:          # connected: nothing posted from now on is missed
         bahis.perceive(objects=[{"id": "BROWN_BOOK", "position": [2.0, 3.0, 0.75]}])
@@ -73,7 +73,7 @@ class EventStream:
         return line
 
     def __iter__(self) -> Iterator[StreamEvent]:
-        kind, data, ident = "message", [], None
+        kind, data, ident = "message", list[str](), None
         for raw in self._lines:
             line = raw.decode("utf-8").rstrip("\r\n")
             if not line:
@@ -119,8 +119,8 @@ class Dialogue:
     def say(self, text: str, gesture: str | None = None) -> dict[str, Any]:
         """The user's turn (``gesture``: the id of what she points at); returns the robot's
         (the ``chat --json`` object: turn, summary_action, act, text, executed)."""
-        turn = self.client._request("POST", f"/api/dialogues/{self.id}/turns",
-                                    {"text": text, "gesture": gesture})
+        turn: dict[str, Any] = self.client._request("POST", f"/api/dialogues/{self.id}/turns",
+                                                    {"text": text, "gesture": gesture})
         self.turns.append(turn)
         return turn
 
@@ -194,7 +194,9 @@ class Client:
     def divergences(self, agent: str | None = None) -> list[Divergence]:
         """`divergence` as `kb.Divergence` objects, as `kb.KnowledgeBase.divergences` gives
         them in process."""
-        return [Divergence(**row) for row in self.divergence(agent)]
+        return [Divergence(str(row["agent"]), str(row["subject"]), str(row["property"]),
+                           row["robot_value"], row["agent_value"])
+                for row in self.divergence(agent)]
 
     def beliefs(self, agent: str) -> list[dict[str, Any]]:
         """Where a human believes each object is, beside its true position."""

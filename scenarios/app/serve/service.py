@@ -171,10 +171,17 @@ class Service:
         self._subscriptions: list[int] = []
         for name, relation in sorted(kb.domain.relations.items()):
             self._subscriptions.append(kb.subscribe(
-                [("?s", f"<{relation.iri}>", "?o")],
-                lambda event, name=name: self._batch.append((name, event)), on="both"))
-        self._subscriptions.append(kb.subscribe(
-            "divergence", lambda event: self._batch.append(("divergence", event)), on="both"))
+                [("?s", f"<{relation.iri}>", "?o")], self._collector(name), on="both"))
+        self._subscriptions.append(kb.subscribe("divergence", self._collector("divergence"),
+                                                on="both"))
+
+    def _collector(self, name: str) -> Callable[[KBEvent], None]:
+        """A subscription's callback: keeps its events for the write under way."""
+
+        def collect(event: KBEvent) -> None:
+            self._batch.append((name, event))
+
+        return collect
 
     def close(self) -> None:
         """Ends the knowledge-base subscriptions."""

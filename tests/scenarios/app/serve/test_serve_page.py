@@ -103,7 +103,8 @@ def test_a_chat_turn_and_an_executed_command_through_the_page(page):
     page.fill("#text", "ok, bring it to me")
     page.press("#text", "Enter")
     page.wait_for_function("document.querySelectorAll('#chat .turn-robot').length == 3")
-    assert "executes bring BROWN_BOOK to ALICE" in page.locator("#chat .turn-robot").last.inner_text()
+    executed = page.locator("#chat .turn-robot").last.inner_text()
+    assert "executes bring BROWN_BOOK to ALICE" in executed
     page.wait_for_function(
         f"document.querySelector('rect[data-id=BROWN_BOOK]').getAttribute('transform') "
         f"!= {before!r}", timeout=LIVE_S * 1000)
