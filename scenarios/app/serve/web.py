@@ -174,7 +174,10 @@ class Web:
                 queue.put_nowait(None)
 
         def listener(kind: str, data: dict[str, Any]) -> None:
-            loop.call_soon_threadsafe(put, (kind, data))
+            try:
+                loop.call_soon_threadsafe(put, (kind, data))
+            except RuntimeError:  # the loop is closed: this reader is gone
+                stop()
 
         unlisten = self.service.listen(listener)
 

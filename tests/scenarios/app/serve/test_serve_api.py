@@ -223,3 +223,50 @@ def test_a_divergence_read_never_sees_half_an_update(service):
     for reader in readers:
         reader.join(timeout=30)
     assert seen and set(seen) <= whole
+
+
+def test_twenty_sessions_interleaved_with_perception_over_http(live):
+    """20 dialogue sessions in threads, each two turns, while perception posts move a book
+    back and forth over real HTTP: no error, no lost turn, every session's turns in order."""
+    import httpx
+
+    headers = {"Authorization": f"Bearer {TOKEN}"}
+    errors: list[str] = []
+    results: dict[str, list[int]] = {}
+
+    def talk(user: str) -> None:
+        with httpx.Client(base_url=live.url, headers=headers, timeout=120) as http:
+            opened = http.post("/api/dialogues", json={"user": user})
+            if opened.status_code != 200:
+                errors.append(opened.text)
+                return
+            sid = opened.json()["id"]
+            numbers = [opened.json()["turn"]["turn"]]
+            for text in ("bring me the book on my bedside table", "the brown one"):
+                turn = http.post(f"/api/dialogues/{sid}/turns", json={"text": text})
+                if turn.status_code != 200:
+                    errors.append(turn.text)
+                    return
+                numbers.append(turn.json()["turn"])
+            results[sid] = numbers
+
+    def perceive() -> None:
+        with httpx.Client(base_url=live.url, headers=headers, timeout=120) as http:
+            for i in range(6):
+                x = 2.0 + 0.1 * (i % 2)
+                answer = http.post("/api/perception", json={"objects": [
+                    {"id": "GREEN_BOOK", "position": [x, 2.9, 0.75]}]})
+                if answer.status_code != 200:
+                    errors.append(answer.text)
+
+    threads = [threading.Thread(target=talk, args=(("ALICE", "BOB")[i % 2],))
+               for i in range(20)]
+    threads.append(threading.Thread(target=perceive))
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=300)
+    assert errors == []
+    assert len(results) == 20 and all(numbers == [1, 2, 3] for numbers in results.values())
+    listed = {d["id"]: d["turns"] for d in live.service.dialogues()}
+    assert all(listed[sid] == 3 for sid in results)
