@@ -1,12 +1,13 @@
 """The acceptance script: ``bahis serve flat`` in its own process (a real uvicorn on a free
 loopback port), driven by the Python client.
 
-The server starts before the event script (``--no-events``): ALICE is in the bedroom and sees
-BROWN_BOOK on her bedside table. A perception post walks her to the living room, facing north;
-a second one moves BROWN_BOOK from the bedside table onto the kitchen table, which she cannot
-see: her divergence appears in the stream and in ``/api/divergence``, a dialogue as ALICE gets
-the inform-divergent-belief answer, ``/api/sparql`` answers a SELECT across graphs and refuses
-an UPDATE, and a write without the token is 401.
+After the event script the brown book is on the kitchen table and ALICE, in the living room
+facing north, still believes it is on her bedside table. The robot tells her where it is (a
+``tell`` event), so she believes what is true; then a perception post moves BROWN_BOOK onto
+BEDSIDE_TABLE, which she cannot see: her divergence appears in the stream and in
+``/api/divergence``, a dialogue as ALICE gets the inform-divergent-belief answer,
+``/api/sparql`` answers a SELECT across graphs and refuses an UPDATE, and a write without the
+token is 401.
 """
 
 from __future__ import annotations
@@ -39,8 +40,8 @@ def server():
     port = _free_port()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     process = subprocess.Popen(
-        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--no-events",
-         "--port", str(port), "--token", TOKEN],
+        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--port", str(port),
+         "--token", TOKEN],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     url = f"http://127.0.0.1:{port}"
     client = Client(url, token=TOKEN, timeout=60)
@@ -67,10 +68,11 @@ def server():
 
 def test_the_acceptance_script(server):
     client, process = server
+    assert {d["subject"] for d in client.divergence("ALICE")} == {"BROWN_BOOK"}
+    client.event({"tell": "ALICE", "about": "BROWN_BOOK"})
     assert client.divergence("ALICE") == []
     with client.stream(timeout=60) as stream:
-        client.perceive(agents=[{"id": "ALICE", "position": [6.8, 2.6], "yaw_deg": 90}])
-        answer = client.perceive(objects=[{"id": "BROWN_BOOK", "position": [2.0, 3.0, 0.75]}])
+        answer = client.perceive(objects=[{"id": "BROWN_BOOK", "position": [11.3, 3.5, 0.55]}])
         assert "ALICE" not in answer["perceived"]
         appeared = None
         for event in stream:
@@ -78,21 +80,21 @@ def test_the_acceptance_script(server):
                 appeared = event.data["appeared"]
                 break
     expected = {"agent": "ALICE", "subject": "BROWN_BOOK", "property": "isOn",
-                "robot_value": "KITCHEN_TABLE", "agent_value": "BEDSIDE_TABLE"}
+                "robot_value": "BEDSIDE_TABLE", "agent_value": "KITCHEN_TABLE"}
     assert expected in appeared
     assert expected in client.divergence("ALICE")
     assert [d.as_dict() for d in client.divergences("ALICE")] == client.divergence("ALICE")
 
     dialogue = client.dialogue("ALICE", policy="ba-hdc")
     assert dialogue.greeting["summary_action"] == "greet"
-    turn = dialogue.say("bring me the book on my bedside table")
+    turn = dialogue.say("bring me the book on the kitchen table")
     assert turn["summary_action"] == "inform-divergent-belief"
-    assert "kitchen" in turn["text"]
+    assert "bedroom" in turn["text"]
 
     rows = client.sparql("SELECT ?g ?place WHERE { GRAPH ?g { ?book oro:isOn ?place . "
                          "FILTER(STRENDS(STR(?book), 'BROWN_BOOK')) } }")
     places = {row["g"].rsplit(":", 1)[-1]: row["place"].rsplit("#", 1)[-1] for row in rows}
-    assert places["ALICE"] == "BEDSIDE_TABLE" and places["robot"] == "KITCHEN_TABLE"
+    assert places == {"ALICE": "KITCHEN_TABLE", "BOB": "BEDSIDE_TABLE", "robot": "BEDSIDE_TABLE"}
     with pytest.raises(ClientError) as refused:
         client.sparql("DELETE WHERE { GRAPH ?g { ?s ?p ?o } }")
     assert refused.value.status == 403

@@ -270,3 +270,31 @@ def test_twenty_sessions_interleaved_with_perception_over_http(live):
     assert len(results) == 20 and all(numbers == [1, 2, 3] for numbers in results.values())
     listed = {d["id"]: d["turns"] for d in live.service.dialogues()}
     assert all(listed[sid] == 3 for sid in results)
+
+
+def test_serve_starts_after_the_event_script_unless_told(monkeypatch):
+    import scenarios.app.serve.run as run
+    from scenarios.app.cli import main
+
+    steps = []
+    monkeypatch.setattr(run, "serve", lambda situation, **options: steps.append(
+        (situation.step, options["port"], options["token"])) or 0)
+    assert main(["serve", "flat", "--port", "8123", "--token", "t"]) == 0
+    assert main(["serve", "flat", "--no-events"]) == 0
+    assert steps == [(7, 8123, "t"), (0, 8000, None)]
+
+
+def test_a_port_in_use_is_a_one_line_error(service):
+    import socket
+
+    import pytest
+
+    from ontology.errors import BahisError
+    from scenarios.app.serve.run import serve
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(BahisError, match=f"--port {port}: cannot listen on 127.0.0.1"):
+            serve(service.situation, port=port)
