@@ -130,10 +130,11 @@ function draw() {
   }
   if (!state.divergences.length) {
     const row = document.createElement("tr");
-    row.innerHTML = "<td colspan=4>none: she believes what the robot believes</td>";
+    row.innerHTML = "<td colspan=4>none: the same beliefs as the robot</td>";
     rows.appendChild(row);
   }
   $("step").textContent = `step ${world.step}`;
+  $("whose").textContent = state.human || "";
   state.rendered += 1;
   document.body.dataset.rendered = String(state.rendered);
   document.body.dataset.step = String(world.step);
