@@ -30,6 +30,7 @@ nav:
       - Sweeps and clusters: cluster.md
       - Speech in and out: speech.md
       - Long runs and faults: operations.md
+      - Serving the knowledge base: serve.md
   - Reference:
       - Command line: cli.md
       - Python API:
