@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from his.manager import DialogueManager
-from scenarios import simulate
+from scenarios.simulation import runner as simulate  # the runner calls execute through its module
 from scenarios.simulation.runner import DialogueRunner, RunnerSpec, SimulationConfig, run_simulation
 
 TARGET_PER_S = 100.0

@@ -19,7 +19,6 @@ import argparse
 import json
 import os
 import time
-from multiprocessing import get_context
 from pathlib import Path
 
 from scenarios.simulation import runner
@@ -77,8 +76,7 @@ def main() -> None:
             marks.append(mark)
             print(json.dumps(mark), flush=True)
 
-    runner._run_in_pool(spec, args.dialogues, args.workers, get_context("spawn"), collector,
-                        measure)
+    runner._run_in_pool(spec, args.dialogues, args.workers, "spawn", collector, measure)
     if len(marks) < 2:
         return
     first, last = marks[0], marks[-1]

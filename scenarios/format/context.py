@@ -154,6 +154,16 @@ class Context:
         self._declared[category] += 1
         return name
 
+    def register(self, thing: Thing) -> None:
+        """Register an id known from elsewhere (a scenario already loaded, whose events are
+        read later), so that references and their did-you-means see it like a declared one."""
+        self.things[thing.id] = thing
+        self._by_category[thing.category].append(thing)
+        self._position[thing.id] = len(self._position)
+        self._declared[thing.category] += 1
+        if thing.cls is not None:
+            self._classified[thing.category] += 1
+
     def classify(self, thing_id: str, cls: str) -> None:
         """Record the ontology class of a declared id."""
         thing = self.things[thing_id]

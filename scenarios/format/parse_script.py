@@ -368,10 +368,10 @@ def read_event(scenario: Scenario, document: str, file: str) -> Event:
     declared += [(f, "furniture") for f in scenario.furniture]
     declared += [(o, "object") for o in scenario.objects]
     for thing, category in declared:
-        ctx.things[thing.id] = Thing(thing.id, category, 0, "", thing.type)
-    ctx.things[scenario.robot.id] = Thing(scenario.robot.id, "robot", 0, "")
+        ctx.register(Thing(thing.id, category, 0, "", thing.type))
+    ctx.register(Thing(scenario.robot.id, "robot", 0, ""))
     for human in scenario.humans:
-        ctx.things[human.id] = Thing(human.id, "human", 0, "")
+        ctx.register(Thing(human.id, "human", 0, ""))
     event = None
     if not checker.problems:
         spec = checker.mapping(root, "event", 'an event mapping such as {"move": "ALICE", '

@@ -25,8 +25,12 @@ def test_deep_turtle_nesting_is_refused_at_its_line(tmp_path: Path) -> None:
     path.write_text(FLAT.read_text() + "\nflat:RED_BOOK flat:p " + "( " * 200 + "1" + " )" * 200
                     + " .\n", encoding="utf-8")
     lines = FLAT.read_text().count("\n") + 2
-    assert _reason(path) == (f"not valid Turtle: line {lines}: lists or blank nodes nested "
-                             "deeper than 100 levels (ParseLimits.max_depth)")
+    with pytest.raises(OntologyFileError) as error:
+        parse(resolve(path))
+    assert error.value.line == lines
+    assert str(error.value) == (f"{resolve(path).display}:{lines}: not valid Turtle: lists or "
+                                "blank nodes nested deeper than 100 levels "
+                                "(ParseLimits.max_depth)")
     assert len(parse(resolve(path), ParseLimits(max_depth=300))) > 200
 
 

@@ -3,6 +3,7 @@ gestures and bad names are reported, and no input bytes can make it crash."""
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -31,7 +32,7 @@ def chat(situation: Situation, stdin: bytes, *options: str) -> tuple[int, str, s
     UTF-8 terminal decodes it (strict, like ``PYTHONIOENCODING=utf-8``)."""
     out, err = io.StringIO(), io.StringIO()
     stream = io.TextIOWrapper(io.BytesIO(stdin), encoding="utf-8")
-    with mock.patch.object(cli, "_situation", lambda args, **_: situation), \
+    with mock.patch.object(cli, "_world", lambda args, **_: contextlib.nullcontext(situation)), \
             mock.patch.object(sys, "stdin", stream), redirect_stdout(out), redirect_stderr(err):
         code = cli.main(["chat", "flat", *options])
     return code, out.getvalue(), err.getvalue()

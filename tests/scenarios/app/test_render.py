@@ -122,6 +122,8 @@ def test_a_movable_the_ontology_declares_but_the_scenario_does_not_place(tmp_pat
     lines = [line for line in text.splitlines() if "GREEN_BOWL" not in line]
     scenario = tmp_path / "no-bowl.yaml"
     scenario.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    for rules in EXAMPLES.glob("*.rq"):  # the rule files it names, beside it
+        (tmp_path / rules.name).write_bytes(rules.read_bytes())
     situation = _situation(scenario)
     out = render_floor_plan(situation, tmp_path / "plan.png", agent="ALICE")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
