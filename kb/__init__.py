@@ -42,7 +42,7 @@ from kb.errors import KnowledgeBaseError, UnknownNameError
 from kb.knowledge_base import KnowledgeBase
 from kb.matching import Description, MatchSide
 from kb.query_check import QueryLimits
-from kb.records import BeliefChange, BeliefRecord, Fact, Inference, Revision
+from kb.records import BeliefChange, BeliefRecord, Declaration, Fact, Inference, Revision
 from kb.rules.subscriptions import Event
 from kb.stores import STORES, register_store
 
@@ -50,6 +50,7 @@ __all__ = [
     "STORES",
     "BeliefChange",
     "BeliefRecord",
+    "Declaration",
     "Description",
     "Divergence",
     "Event",

@@ -54,7 +54,15 @@ from kb.queries import (
     user_prefixes,
 )
 from kb.query_check import QueryLimits, check_query
-from kb.records import BeliefChange, BeliefRecord, Fact, How, Inference, Revision
+from kb.records import (
+    BeliefChange,
+    BeliefRecord,
+    Declaration,
+    Fact,
+    How,
+    Inference,
+    Revision,
+)
 from kb.rules import Derivations, Plan, Program, RuleEngine, domain_rules
 from kb.rules.index import Triple
 from kb.rules.subscriptions import Event, Hub, On, all_solutions, deliver, rendered
@@ -446,18 +454,63 @@ class KnowledgeBase:
             UnknownNameError: unknown class, attribute or value.
             KnowledgeBaseError: invalid id, or a declaration that contradicts an earlier one.
         """
+        self._add_individuals([Declaration(name, cls, attributes, labels)])
+
+    def add_individuals(self, declarations: Iterable[Declaration]) -> None:
+        """Declares several things (`add_individual` for each, in order) in one transaction.
+
+        Each declaration sees the earlier ones (a later one may refine an earlier one), and
+        the rules derive what follows from each in turn, as in that loop; the store is
+        written once, and subscribers receive one event per agent graph for the whole batch.
+        Thousands of declarations are several times faster this way.
+
+        Args:
+            declarations: `Declaration` (name, class, attributes, labels) tuples.
+
+        Raises:
+            UnknownNameError, KnowledgeBaseError: as `add_individual`, for the first invalid
+                declaration; none of them is then declared.
+
+        Example:
+            >>> from ontology import load_domain
+            >>> kb = KnowledgeBase(load_domain("flat"))
+            >>> kb.add_individuals([Declaration("RED_BALL", "Ball", {"hasColor": "red"}),
+            ...                     Declaration("HALL", "Room")])
+            >>> kb.class_of("RED_BALL"), kb.attributes_of("RED_BALL")
+            ('Ball', {'hasColor': 'red'})
+        """
+        self._add_individuals([Declaration(*d) for d in declarations])
+
+    @retry_on_conflict
+    def _add_individuals(self, declarations: Sequence[Declaration]) -> None:
         with self._lock:
-            entry, quads = self._catalog.declare_individual(name, cls, attributes, labels)
-            self._write_static(quads)
-            before = self._names.get(entry.name)
-            self._names.add(entry)
-            self._declarations += 1
+            names = self._names  # after entering: a shared store may have re-read them
+            previous: dict[str, Individual | None] = {}
+            groups: list[list[Quad]] = []
+            regrouped = False
+            try:
+                for name, cls, attributes, labels in declarations:
+                    entry, quads = self._catalog.declare_individual(name, cls, attributes,
+                                                                    labels)
+                    before = names.get(entry.name)
+                    if entry.name not in previous:
+                        previous[entry.name] = before
+                    if before is not None and landmark_category(before.cls.kinds) != \
+                            landmark_category(entry.cls.kinds):
+                        regrouped = True  # a refined class may pair values differently
+                    names.add(entry)  # the next declarations see it
+                    groups.append(quads)
+                if groups:
+                    self._write_static(groups)
+            except BaseException:
+                for name, old in previous.items():  # nothing was written: no new names
+                    names.restore(name, old)
+                raise
+            self._declarations += len(groups)
             self._match_cache.clear()
             self._categories.clear()
-            if before is not None and landmark_category(before.cls.kinds) != landmark_category(
-                entry.cls.kinds
-            ):
-                self._divergence_view.reset()  # a refined class may pair values differently
+            if regrouped:
+                self._divergence_view.reset()
         self._deliver()
 
     def add_human(self, name: str, labels: str | Iterable[str] = ()) -> None:
@@ -480,22 +533,22 @@ class KnowledgeBase:
             if graph not in self._derivations.engine.graphs():
                 self._derivations.load(graph, {}, {})
             self._names.add(entry)
-            self._write_static(quads)
+            self._write_static([quads])
             self._declarations += 1
             self._divergence_cache.clear()
             self._categories.clear()
         self._deliver()
 
-    def _write_static(self, quads: list[Quad]) -> None:
-        """Writes static quads with what the rules derive from them, in the static graph and
-        in every agent's graph, as one transaction."""
-        triples = [(s, p, o) for s, p, o, _ in quads]
-        derived, plans = self._derivations.add_static(triples, self._agent_graphs())
+    def _write_static(self, groups: list[list[Quad]]) -> None:
+        """Writes static quads (in groups, one per declaration) with what the rules derive
+        from them, in the static graph and in every agent's graph, as one transaction."""
+        derived, plans = self._derivations.add_static(
+            ([(s, p, o) for s, p, o, _ in quads] for quads in groups), self._agent_graphs())
         diffs = [self._diff(plan) for plan in plans]
         removed = [q for d in diffs for q in d.removed]
         removed += [q for p in plans for q in p.marks_removed]
-        added = [*quads, *derived, *(q for d in diffs for q in d.added),
-                 *(q for p in plans for q in p.marks_added)]
+        added = [*(q for quads in groups for q in quads), *derived,
+                 *(q for d in diffs for q in d.added), *(q for p in plans for q in p.marks_added)]
         self._backend.apply(removed, added)
         for plan, diff in zip(plans, diffs, strict=True):
             self._commit(plan, diff, 0)

@@ -95,6 +95,17 @@ class Names:
         self._by_iri[str(individual.iri)] = individual.name
         self._by_upper.setdefault(individual.name.upper(), individual.name)
 
+    def restore(self, name: str, previous: Individual | None) -> None:
+        """Puts back the entry a thing had before `add` replaced it (None: it had none), when
+        the write that declared it failed. Things only: agents are never restored."""
+        entry = self._by_name.pop(name, None)
+        if entry is not None and self._by_iri.get(str(entry.iri)) == name:
+            del self._by_iri[str(entry.iri)]
+        if self._by_upper.get(name.upper()) == name:
+            del self._by_upper[name.upper()]
+        if previous is not None:
+            self.add(previous)
+
     def get(self, name: str) -> Individual | None:
         """The entry of exactly this name, or None."""
         return self._by_name.get(name) if isinstance(name, str) else None

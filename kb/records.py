@@ -2,12 +2,27 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 How = Literal["perceived", "told", "injected", "withdrawn"]
 """Why a human's belief changed: she saw it, the robot told her, the scenario injected it, or
 she saw that the thing is not where she believed (her belief became unknown)."""
+
+
+class Declaration(NamedTuple):
+    """One thing to declare with `KnowledgeBase.add_individuals`: the arguments of
+    `KnowledgeBase.add_individual`.
+
+    >>> Declaration("BROWN_BOOK", "Book", {"hasColor": "brown"})
+    Declaration(name='BROWN_BOOK', cls='Book', attributes={'hasColor': 'brown'}, labels=())
+    """
+
+    name: str
+    cls: str
+    attributes: Mapping[str, str | Iterable[str]] | None = None
+    labels: str | Iterable[str] = ()
 
 
 class Revision(NamedTuple):

@@ -17,7 +17,7 @@ an asserted one; derived triples of other predicates need no mark (nothing asser
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from rdflib import RDF, URIRef
@@ -120,11 +120,12 @@ class Derivations:
             self._remark(graph, agent, subject, marks_removed, marks_added)
         return Plan(graph, stored, changed, change, marks_removed, marks_added)
 
-    def add_static(self, triples: list[Triple], agents: Mapping[URIRef, URIRef]
+    def add_static(self, groups: Iterable[Iterable[Triple]], agents: Mapping[URIRef, URIRef]
                    ) -> tuple[list[Quad], list[Plan]]:
-        """New static triples: the static triples they derive (as quads to write) and, per
-        agent graph (``agents``: graph -> agent IRI) whose closure grows, its plan."""
-        derived, changes = self.engine.add_static(triples)
+        """New static triples, in groups (one per declaration, `RuleEngine.add_static`): the
+        static triples they derive (as quads to write) and, per agent graph (``agents``:
+        graph -> agent IRI) whose closure grows, its plan."""
+        derived, changes = self.engine.add_static(groups)
         quads: list[Quad] = [(s, p, o, GRAPH_STATIC) for s, p, o in derived
                              if isinstance(s, URIRef) and isinstance(p, URIRef)]
         plans = []

@@ -218,21 +218,29 @@ class RuleEngine:
                     state.base[triple] = step
 
     # ------------------------------------------------------------------ updates
-    def add_static(self, triples: Iterable[Triple]) -> tuple[list[Triple], dict[URIRef, Change]]:
-        """New static triples (a declared individual): what the static closure derives from
-        them (to write into the static graph), and what each agent graph derives."""
-        static_view = _View(None, self._static.index)
-        derived, seeds = self._assert(self._static, static_view, triples, 0)
-        changes: dict[URIRef, Change] = {}
-        program = self.program
-        # a one-atom rule's conclusions from a static triple are static: only the rules that
-        # join it with other facts can derive something in an agent's graph
-        seeds = [t for t in seeds if any(e.direct is None for e in program.triggers(t))]
-        if seeds:
-            for graph, state in self._graphs.items():
-                new = self._insert(state, self._view(graph), [], extra=seeds)
-                if new:
-                    changes[graph] = Change(tuple(new), (), _subjects(new))
+    def add_static(self, groups: Iterable[Iterable[Triple]]
+                   ) -> tuple[list[Triple], dict[URIRef, Change]]:
+        """New static triples (declared individuals), in groups (one per declaration): what
+        the static closure derives from them (to write into the static graph), and what each
+        agent graph derives. Each group is closed, in the static graph and then in every
+        agent's graph, before the next one arrives: the same closure, derivations and order
+        as adding the groups one call after another."""
+        static_state, program = self._static, self.program
+        static_view = _View(None, static_state.index)
+        derived: list[Triple] = []
+        added: dict[URIRef, list[Triple]] = {}
+        for triples in groups:
+            found, seeds = self._assert(static_state, static_view, triples, 0)
+            derived += found
+            # a one-atom rule's conclusions from a static triple are static: only the rules
+            # that join it with other facts can derive something in an agent's graph
+            seeds = [t for t in seeds if any(e.direct is None for e in program.triggers(t))]
+            if seeds:
+                for graph, state in self._graphs.items():
+                    new = self._insert(state, self._view(graph), [], extra=seeds)
+                    if new:
+                        added.setdefault(graph, []).extend(new)
+        changes = {graph: Change(tuple(new), (), _subjects(new)) for graph, new in added.items()}
         return derived, changes
 
     def update(self, graph: URIRef, added: Iterable[Triple], removed: Iterable[Triple],

@@ -12,7 +12,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import singledispatchmethod
 
-from kb import KBConfig, KnowledgeBase
+from kb import Declaration, KBConfig, KnowledgeBase
 from reasoner import (
     AgentSpec,
     BodySpec,
@@ -119,10 +119,11 @@ class Situation:
 
     def _add_individuals(self) -> None:
         kb, scenario = self.kb, self.scenario
-        for room in scenario.rooms:
-            kb.add_individual(room.id, room.type, labels=room.labels)
-        for item in (*scenario.furniture, *scenario.objects):
-            kb.add_individual(item.id, item.type, attributes=item.attributes, labels=item.labels)
+        kb.add_individuals([
+            *(Declaration(room.id, room.type, labels=room.labels) for room in scenario.rooms),
+            *(Declaration(item.id, item.type, item.attributes, item.labels)
+              for item in (*scenario.furniture, *scenario.objects)),
+        ])
         kb.add_robot(scenario.robot.id)
         for human in scenario.humans:
             kb.add_human(human.id)
