@@ -37,6 +37,7 @@ from scenarios.format.parse_world import (
     read_shapes,
 )
 from scenarios.format.yaml_lines import YEntry, YList, YMap, YNode, parse_yaml
+from scenarios.heap import bulk_build
 
 DATA_DIR = Path(__file__).resolve().parents[1] / "data"
 SUFFIXES = (".yaml", ".yml")
@@ -73,7 +74,8 @@ def load_scenario(
         ScenarioError: the first problem of the file, as ``FILE:LINE: field: message``;
             ``error.problems`` holds all of them.
     """
-    scenario, problems = _load(name_or_path, domain, config or LoaderConfig())
+    with bulk_build():
+        scenario, problems = _load(name_or_path, domain, config or LoaderConfig())
     if problems or scenario is None:
         if not problems:  # cannot happen: a missing part is always reported
             problems = [Problem(str(name_or_path), None, "", "incomplete scenario")]
@@ -94,7 +96,8 @@ def validate_scenario(
         domain: as in `load_scenario`.
         config: as in `load_scenario`.
     """
-    return _load(path, domain, config or LoaderConfig())[1]
+    with bulk_build():
+        return _load(path, domain, config or LoaderConfig())[1]
 
 
 def _load(name_or_path: str | Path, domain: Domain | None, config: LoaderConfig

@@ -37,6 +37,7 @@ from scenarios.format.model import (
     SwapEvent,
     TellEvent,
 )
+from scenarios.heap import bulk_build
 
 __all__ = ["Situation", "SituationConfig", "load_scenario"]
 
@@ -94,17 +95,20 @@ class Situation:
     def __init__(self, scenario: Scenario, config: SituationConfig | None = None) -> None:
         self.scenario = scenario
         self.config = config or SituationConfig()
-        self.kb = KnowledgeBase(scenario.domain, self.config.kb, rules=scenario.rules)
-        self._add_individuals()
-        self.reasoner = GeometricReasoner(self.kb, scene_spec(scenario), self.config.geometry)
-        for obj in scenario.objects:
-            if obj.on:
-                self.reasoner.place_on(obj.id, obj.on, offset_xy=obj.offset_xy or (0.0, 0.0))
-            elif obj.in_:
-                self.reasoner.place_in(obj.id, obj.in_)
-        self.step = 0
-        self.reasoner.update(step=0, cause=f"{scenario.path.name}: initial state")
-        self._inject_beliefs()
+        with bulk_build():  # what is built here lives as long as the situation
+            self.kb = KnowledgeBase(scenario.domain, self.config.kb, rules=scenario.rules)
+            self._add_individuals()
+            self.reasoner = GeometricReasoner(self.kb, scene_spec(scenario),
+                                              self.config.geometry)
+            for obj in scenario.objects:
+                if obj.on:
+                    self.reasoner.place_on(obj.id, obj.on,
+                                           offset_xy=obj.offset_xy or (0.0, 0.0))
+                elif obj.in_:
+                    self.reasoner.place_in(obj.id, obj.in_)
+            self.step = 0
+            self.reasoner.update(step=0, cause=f"{scenario.path.name}: initial state")
+            self._inject_beliefs()
         self._next_event = 0
 
     @property
