@@ -12,7 +12,7 @@ the uniform channel's own rules (`Confusing`), so both channels change acts the 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -53,13 +53,7 @@ class MeasuredConfusions:
         m = self.model
         right = rng.random() < m.p_correct(act)
         n = _draw(m.lengths_right if right else m.lengths_wrong, rng) + 1
-        confusions: list[DialogueAct] = []
-        for _ in range(3 * n):
-            if len(confusions) >= n:
-                break
-            other = self.confuse(act, rng)
-            if other is not None and other != act and other not in confusions:
-                confusions.append(other)
+        confusions = distinct_confusions(act, n, self.confuse, rng)
         if right or not confusions:
             order = [act, *confusions]
         else:
@@ -144,4 +138,21 @@ def _draw(counts: Sequence[int], rng: np.random.Generator) -> int:
     return int(rng.choice(len(weights), p=weights / total))
 
 
-__all__ = ["Confusing", "MeasuredConfusions"]
+
+def distinct_confusions(act: DialogueAct, n: int,
+                        confuse: Callable[[DialogueAct, np.random.Generator], DialogueAct | None],
+                        rng: np.random.Generator) -> list[DialogueAct]:
+    """Up to ``n`` distinct acts other than ``act`` drawn from ``confuse``, in the order drawn,
+    within ``3 n`` draws (a confusion model may offer few alternatives): the wrong entries of
+    an N-best list, for the uniform channel and the measured one alike."""
+    confusions: list[DialogueAct] = []
+    for _ in range(3 * n):
+        if len(confusions) >= n:
+            break
+        other = confuse(act, rng)
+        if other is not None and other != act and other not in confusions:
+            confusions.append(other)
+    return confusions
+
+
+__all__ = ["Confusing", "MeasuredConfusions", "distinct_confusions"]

@@ -39,7 +39,7 @@ import numpy as np
 from his.acts import DialogueAct, Item, NBest
 from his.taskmodel import OBJECT, TaskModel
 from ontology.errors import BahisError, UnknownNameError
-from scenarios.simulation.asr_channel import MeasuredConfusions
+from scenarios.simulation.asr_channel import MeasuredConfusions, distinct_confusions
 from scenarios.simulation.asr_model import load_asr_model
 from scenarios.simulation.user import UserTurn
 
@@ -196,13 +196,7 @@ class Channel:
         if c.error_rate <= 0.0:
             return [(act, 1.0)]
         n = int(rng.integers(1, c.max_nbest + 1))
-        confusions: list[DialogueAct] = []
-        for _ in range(3 * n):
-            if len(confusions) >= n:
-                break
-            other = self.confuse(act, rng)
-            if other is not None and other != act and other not in confusions:
-                confusions.append(other)
+        confusions = distinct_confusions(act, n, self.confuse, rng)
         if confusions and rng.random() < c.error_rate:
             order = [confusions[0]]
             if n > 1 and rng.random() < c.keep_true:
