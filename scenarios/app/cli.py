@@ -347,15 +347,73 @@ def cmd_serve(args: argparse.Namespace) -> int:
     # the scenario is read before the server's and the world's heavy modules are imported
     from scenarios.format.loader import load_scenario
 
+    if args.trial != (args.log is not None):
+        raise BahisError("--trial and --log DIR go together: the trials are logged to DIR"
+                         if args.trial else "--log DIR logs trials: give --trial too")
+    files = _policy_files(args.policy_file or [], trial=args.trial)
     scenario = load_scenario(args.scenario)
     from scenarios.app.serve.run import serve
     from scenarios.world.situation import Situation
 
+    trial = None
+    if args.trial:
+        from scenarios.app.serve.trials import TrialConfig
+
+        trial = TrialConfig(Path(args.log), seed=args.seed)
     situation = Situation(scenario)
     if not args.no_events:
         situation.play()
+    single = args.policy_file[0] if args.policy_file and not args.trial else None
     return serve(situation, host=args.host, port=args.port, token=args.token,
-                 policy_file=args.policy_file, out=sys.stderr)
+                 policy_file=single, out=sys.stderr, trial=trial, policy_files=files)
+
+
+def _policy_files(paths: Sequence[str], trial: bool) -> dict[str, str]:
+    """``--policy-file`` of serve: policy name -> file, as each file's header says."""
+    if len(paths) > 1 and not trial:
+        raise BahisError("--policy-file: give it once (the policy learnt / ba-learnt sessions "
+                         "load); one file per learnt policy is for --trial")
+    if not trial:
+        return {}
+    from his.policy_file import load_policy
+
+    files: dict[str, str] = {}
+    for path in paths:
+        name = load_policy(path).policy
+        if name in files:
+            raise BahisError(f"--policy-file {path}: a second {name} policy (the first is "
+                             f"{files[name]})")
+        files[name] = path
+    return files
+
+
+def cmd_trials(args: argparse.Namespace) -> int:
+    from scenarios.app.trial_logs import (
+        log_files,
+        read_trials,
+        trials_document,
+        trials_metrics,
+        trials_table,
+    )
+    from scenarios.experiment.evaluation import CONFIGS
+
+    files = log_files(args.directory)
+    records = read_trials(args.directory)
+    if not records:
+        raise BahisError(f"{args.directory}: its logs hold no trial yet")
+    metrics = trials_metrics(records, CONFIGS)
+    if args.json:
+        _print_json(trials_document(records, metrics, files))
+        return 0
+    fb = sum(1 for r in records if r.judged.kind == "fb")
+    print(f"{len(records)} trials ({len(records) - fb} classic, {fb} false-belief) in "
+          f"{len(files)} log(s) of {args.directory}")
+    print("Avg.R / Length / SuccR (judged: the right command executed) / perc (perceived: "
+          "the participant answered yes); 95% CIs below")
+    print(trials_table(metrics))
+    print("agreement of the answer with the judged success: " + ", ".join(
+        f"{name} {m.agreement:.2f}" for name, m in metrics.items()))
+    return 0
 
 
 def _port(text: str) -> int:
@@ -562,7 +620,21 @@ def _parser() -> argparse.ArgumentParser:
                        "(default: none)")
     serve.add_argument("--no-events", action="store_true",
                        help="start before the event script (default: after it)")
-    serve.add_argument("--policy-file", help="a trained policy for learnt / ba-learnt sessions")
+    serve.add_argument("--policy-file", action="append", metavar="FILE",
+                       help="a trained policy for learnt / ba-learnt sessions (with --trial: "
+                       "one file per learnt policy, repeatable; a missing one is trained first)")
+    serve.add_argument("--trial", action="store_true",
+                       help="run trials with people: task cards, the four configurations in "
+                       "a balanced hidden order, the end question (needs --log)")
+    serve.add_argument("--log", metavar="DIR",
+                       help="with --trial: append each trial to DIR/trials.jsonl")
+    serve.add_argument("--seed", type=_seed, default=0,
+                       help="with --trial: seeds the schedule and the tasks (default 0)")
+
+    trials = command("trials", cmd_trials, "the table of trials with people from their logs",
+                     scenario=False)
+    trials.add_argument("directory", metavar="DIR",
+                        help="the --log DIR of bahis serve --trial (its *.jsonl files)")
 
     simulate = command("simulate", cmd_simulate, "simulated dialogues with metrics")
     simulate.add_argument("--policy", required=True,

@@ -247,25 +247,41 @@ def summarise(outcomes: Iterable[Outcome], level: float = 0.95, method: str = "t
     return result
 
 
-def study_table(metrics: Mapping[str, Mapping[str, KindMetrics]]) -> str:
+def _cell(value: float, digits: int = 2) -> str:
+    """A figure of `study_table`; "-" where there was no dialogue of the kind."""
+    return f"{value:.{digits}f}" if math.isfinite(value) else "-"
+
+
+def study_table(metrics: Mapping[str, Mapping[str, KindMetrics]],
+                perceived: Mapping[str, Mapping[str, KindMetrics]] | None = None) -> str:
     """The study's Table 7.1 shape: one row per task kind, ``R / len / succ`` per configuration
-    (``metrics``: configuration name -> `summarise` output), with the 95% intervals below."""
+    (``metrics``: configuration name -> `summarise` output), with the 95% intervals below.
+    ``perceived`` (the same names) adds a fourth figure to each cell, ``perc``: its success
+    rate (trials with people: what the participants answered, beside the judged success)."""
     names = list(metrics)
-    header = ["task", *(f"{n} R / len / succ" for n in names)]
+    extra = " / perc" if perceived is not None else ""
+    header = ["task", *(f"{n} R / len / succ{extra}" for n in names)]
     rows = [header]
     for kind in KINDS:
         row = [kind.upper()]
         for name in names:
             m = metrics[name][kind]
-            row.append(f"{m.avg_reward.mean:.2f} / {m.length.mean:.2f} / "
-                       f"{m.success_rate.mean:.2f}")
+            cell = (f"{_cell(m.avg_reward.mean)} / {_cell(m.length.mean)} / "
+                    f"{_cell(m.success_rate.mean)}")
+            if perceived is not None:
+                cell += f" / {_cell(perceived[name][kind].success_rate.mean)}"
+            row.append(cell)
         rows.append(row)
         ci = [""]
         for name in names:
             m = metrics[name][kind]
-            ci.append(f"[{m.avg_reward.lo:.1f},{m.avg_reward.hi:.1f}] "
-                      f"[{m.length.lo:.1f},{m.length.hi:.1f}] "
-                      f"[{m.success_rate.lo:.2f},{m.success_rate.hi:.2f}]")
+            cell = (f"[{_cell(m.avg_reward.lo, 1)},{_cell(m.avg_reward.hi, 1)}] "
+                    f"[{_cell(m.length.lo, 1)},{_cell(m.length.hi, 1)}] "
+                    f"[{_cell(m.success_rate.lo)},{_cell(m.success_rate.hi)}]")
+            if perceived is not None:
+                p = perceived[name][kind].success_rate
+                cell += f" [{_cell(p.lo)},{_cell(p.hi)}]"
+            ci.append(cell)
         rows.append(ci)
     widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths, strict=True)).rstrip()

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import ipaddress
-from typing import TextIO
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, TextIO
 
 from scenarios.app.serve.service import Service, ServiceConfig
 from scenarios.world.situation import Situation
+
+if TYPE_CHECKING:
+    from scenarios.app.serve.trials import TrialConfig
 
 
 def _is_loopback(host: str) -> bool:
@@ -38,8 +42,11 @@ def _check_free(host: str, port: int) -> None:
 
 def serve(situation: Situation, host: str = "127.0.0.1", port: int = 8000,
           token: str | None = None, policy_file: str | None = None,
-          out: TextIO | None = None) -> int:
-    """Serves a situation on ``host:port`` until Ctrl-C; returns the exit code."""
+          out: TextIO | None = None, trial: TrialConfig | None = None,
+          policy_files: Mapping[str, str] | None = None) -> int:
+    """Serves a situation on ``host:port`` until Ctrl-C; returns the exit code. With
+    ``trial``, the page runs trials with people (`scenarios.app.serve.trials`), their learnt
+    policies loaded from ``policy_files`` (policy name -> file) or trained first."""
     from ontology.errors import BahisError
 
     try:
@@ -51,13 +58,28 @@ def serve(situation: Situation, host: str = "127.0.0.1", port: int = 8000,
                          "pip install 'bahis[serve]'") from None
     _check_free(host, port)
     service = Service(situation, ServiceConfig(policy_file=policy_file))
-    app = make_app(service, token)
+    trials = None
+    if trial is not None:
+        from scenarios.app.serve.trials import Trials, learnt_policies
+
+        def announce(line: str) -> None:
+            if out is not None:
+                out.write(line + "\n")
+                out.flush()
+
+        policies = learnt_policies(situation.scenario, policy_files or {}, trial.seed,
+                                   announce if out is not None else None)
+        trials = Trials(service, trial, policies)
+    app = make_app(service, token, trials)
     if out is not None:
         if not _is_loopback(host) and token is None:
             out.write(f"bahis serve: warning: {host} is reachable from other machines and no "
                       "--token protects the writes\n")
         out.write(f"bahis serve: {situation.scenario.name} on http://{host}:{port}/ "
                   "(Ctrl-C stops)\n")
+        if trials is not None:
+            out.write(f"bahis serve: trials with people; each trial is logged to "
+                      f"{trials.log_path} ({trials.logged} so far)\n")
         out.flush()
     config = uvicorn.Config(app, host=host, port=port, log_level="warning",
                             timeout_graceful_shutdown=5, access_log=False)

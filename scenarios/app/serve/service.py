@@ -21,7 +21,7 @@ import math
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from his import DialogueManager, SystemTurn
 from kb.rules.subscriptions import Event as KBEvent
@@ -34,6 +34,10 @@ Listener = Callable[[str, dict[str, Any]], None]
 and its data."""
 
 POLICIES = ("hdc", "ba-hdc", "learnt", "ba-learnt")
+
+T = TypeVar("T")
+TurnObserver = Callable[["Session", SystemTurn], None]
+"""Called with a session and the robot's answer, before an executed command is carried out."""
 
 
 class RequestError(BahisError, ValueError):
@@ -343,6 +347,15 @@ class Service:
                     "perceived": {h: list(s) for h, s in report.perceived.items() if s},
                     "withdrawn": {h: list(s) for h, s in report.withdrawn.items() if s}}
 
+    def change(self, write: Callable[[Situation], T]) -> T:
+        """Runs ``write(situation)`` under the lock, then publishes what it changed (as after
+        an event); returns what ``write`` returns. For a caller's own kind of write (a trial
+        resetting the world and setting up a false belief)."""
+        with self.lock:
+            result = write(self.situation)
+            self._flush(world_changed=True)
+            return result
+
     # ------------------------------------------------------------------ dialogues
     def open_dialogue(self, document: Any) -> dict[str, Any]:
         """``POST /api/dialogues``: a new session, answered with the greeting."""
@@ -363,6 +376,17 @@ class Service:
         with self.lock:
             self._make_room()
             manager = make_manager(self.situation, policy, user, self.config.policy_file)
+            session = Session(f"d{next(self._ids)}", manager.user, policy, manager, [],
+                              self.situation.step)
+            turn = self._record(session, manager.start(), None, None)
+            self._sessions[session.id] = session
+            return {"id": session.id, "user": session.user, "policy": policy, "turn": turn}
+
+    def open_session(self, manager: DialogueManager, policy: str) -> dict[str, Any]:
+        """A session around a manager the caller built (its own policy object), answered as
+        ``POST /api/dialogues`` is."""
+        with self.lock:
+            self._make_room()
             session = Session(f"d{next(self._ids)}", manager.user, policy, manager, [],
                               self.situation.step)
             turn = self._record(session, manager.start(), None, None)
@@ -393,9 +417,11 @@ class Service:
             return [{"id": s.id, "user": s.user, "policy": s.policy, "done": s.manager.done,
                      "turns": len(s.turns)} for s in self._sessions.values()]
 
-    def turn(self, sid: str, document: Any) -> dict[str, Any]:
+    def turn(self, sid: str, document: Any, observe: TurnObserver | None = None
+             ) -> dict[str, Any]:
         """``POST /api/dialogues/{id}/turns``: the user's turn, answered with the robot's; an
-        executed command is run in the world (and the observers' beliefs follow)."""
+        executed command is run in the world (and the observers' beliefs follow).
+        ``observe(session, answer)`` sees the answer before the command is carried out."""
         from scenarios.world.execution import execute
 
         body = _mapping(document, "turn", ("text", "gesture"))
@@ -422,6 +448,8 @@ class Service:
                 session.failed = f"{type(error).__name__}: {error}"
                 raise RequestError(f"dialogue {sid} failed: {session.failed}",
                                    status=500) from None
+            if observe is not None:
+                observe(session, answer)
             executed = None
             if answer.executed is not None:
                 report = execute(self.situation, answer.executed)

@@ -14,7 +14,7 @@ import hmac
 import json
 from collections.abc import AsyncIterator, Awaitable, Callable
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from urllib.parse import parse_qs
 
 from starlette.applications import Starlette
@@ -28,6 +28,9 @@ from starlette.staticfiles import StaticFiles
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.app.serve.service import RequestError, Service
 from scenarios.app.serve.sparql import check_query, results_json
+
+if TYPE_CHECKING:
+    from scenarios.app.serve.trials import Trials
 
 STREAM_QUEUE = 1000
 """Events kept for a slow stream reader; past that its stream ends (it reconnects)."""
@@ -263,8 +266,10 @@ class Web:
         ]
 
 
-def make_app(service: Service, token: str | None = None) -> Starlette:
-    """The ASGI application serving ``service`` (writes need ``token`` when one is given)."""
+def make_app(service: Service, token: str | None = None, trials: Trials | None = None
+             ) -> Starlette:
+    """The ASGI application serving ``service`` (writes need ``token`` when one is given);
+    with ``trials``, the trial page at ``/`` and the ``/api/trials`` endpoints."""
 
     async def http_error(request: Request, error: Exception) -> Response:
         status = error.status_code if isinstance(error, HTTPException) else 500
@@ -272,7 +277,12 @@ def make_app(service: Service, token: str | None = None) -> Starlette:
         return _error(f"{request.method} {request.url.path}: {detail}", status)
 
     web = Web(service, token)
-    app = Starlette(routes=web.routes(), exception_handlers={HTTPException: http_error})
+    routes = web.routes()
+    if trials is not None:
+        from scenarios.app.serve.trials import trial_routes
+
+        routes = [*trial_routes(web, trials), *routes]  # its page first: it answers "/"
+    app = Starlette(routes=routes, exception_handlers={HTTPException: http_error})
     app.state.service = service
     app.state.web = web
     return app

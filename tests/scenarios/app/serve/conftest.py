@@ -42,7 +42,7 @@ def client(service) -> Iterator[TestClient]:
 class LiveServer:
     """A real uvicorn serving a service on a free loopback port, in a thread of the test."""
 
-    def __init__(self, service: Service, token: str | None) -> None:
+    def __init__(self, service: Service, token: str | None, trials: object = None) -> None:
         import socket
         import threading
 
@@ -53,7 +53,7 @@ class LiveServer:
             self.port = int(probe.getsockname()[1])
         self.url = f"http://127.0.0.1:{self.port}"
         self.service = service
-        self.app = make_app(service, token)
+        self.app = make_app(service, token, trials)  # type: ignore[arg-type]
         self.server = uvicorn.Server(uvicorn.Config(
             self.app, host="127.0.0.1", port=self.port, log_level="warning",
             timeout_graceful_shutdown=2))
