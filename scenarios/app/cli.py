@@ -634,7 +634,7 @@ def _parser() -> argparse.ArgumentParser:
     trials = command("trials", cmd_trials, "the table of trials with people from their logs",
                      scenario=False)
     trials.add_argument("directory", metavar="DIR",
-                        help="the --log DIR of bahis serve --trial (its *.jsonl files)")
+                        help="the log directory of a trial server (its *.jsonl files)")
 
     simulate = command("simulate", cmd_simulate, "simulated dialogues with metrics")
     simulate.add_argument("--policy", required=True,

@@ -29,6 +29,7 @@ function phase(name) {
   $("logged").hidden = name !== "logged";
   $("text").disabled = name !== "dialogue";
   $("give-up").disabled = name !== "dialogue";
+  $("say").querySelector("button").disabled = name !== "dialogue";
   if (name === "dialogue") $("text").focus();
 }
 
