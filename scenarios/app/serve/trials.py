@@ -34,7 +34,7 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -59,6 +59,16 @@ from scenarios.simulation.tasks import (
 from scenarios.world.snapshot import WorldSnapshot
 
 PolicyFactory = Callable[[], Policy]
+
+
+class Endpoints(Protocol):
+    """What `trial_routes` needs of the web layer (`scenarios.app.serve.web.Web`)."""
+
+    def read(self, handler: Callable[[Any], Any]) -> Any:
+        """A read-only JSON endpoint."""
+
+    def write(self, handler: Callable[[Any, Any], Any]) -> Any:
+        """A state-changing JSON endpoint (the token, the body)."""
 
 
 @dataclass(frozen=True)
@@ -346,16 +356,18 @@ def learnt_policies(scenario: Any, files: Mapping[str, str], seed: int = 0,
     return policies
 
 
-def trial_routes(web: Any, trials: Trials) -> list[Any]:
+def trial_routes(web: Endpoints, trials: Trials) -> list[Any]:
     """The routes of a trial server: the trial page at ``/`` and ``/api/trials...``."""
+    from importlib import resources
+
     from starlette.requests import Request
     from starlette.responses import FileResponse, Response
     from starlette.routing import Route
 
-    from scenarios.app.serve.web import _static_dir
+    html = str(resources.files("scenarios.app.serve") / "static" / "trial.html")
 
     async def page(request: Request) -> Response:
-        return FileResponse(f"{_static_dir()}/trial.html")
+        return FileResponse(html)
 
     return [
         Route("/", page),
