@@ -23,7 +23,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from his import DialogueManager, SystemTurn
+from his import DialogueManager, NBest, SystemTurn
 from kb.rules.subscriptions import Event as KBEvent
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.app.serve import plan
@@ -396,11 +396,16 @@ class Service:
     def turn(self, sid: str, document: Any) -> dict[str, Any]:
         """``POST /api/dialogues/{id}/turns``: the user's turn, answered with the robot's; an
         executed command is run in the world (and the observers' beliefs follow)."""
-        from scenarios.world.execution import execute
-
         body = _mapping(document, "turn", ("text", "gesture"))
         text = _field(body, "text", "turn", str, "the user's words")
         gesture = _field(body, "gesture", "turn", str, "an individual's id or null", False)
+        with self.lock:
+            session = self.live_session(sid)
+            self.check_gesture(gesture)
+            return self.answer(session, text, text, gesture)
+
+    def live_session(self, sid: str) -> Session:
+        """A session that can take a turn (404 unknown, 409 over or failed)."""
         with self.lock:
             session = self.session(sid)
             if session.failed:
@@ -408,34 +413,48 @@ class Service:
                                    "new one", status=409)
             if session.manager.done:
                 raise RequestError(f"dialogue {sid} is over: open a new one", status=409)
-            if gesture is not None and gesture not in self.situation.kb.individuals():
-                raise UnknownNameError("gesture target", gesture,
-                                       self.situation.kb.individuals())
-            manager = session.manager
-            if session.seen_step != self.situation.step:
-                manager.refresh()  # the world changed since its last turn
-            try:
-                answer = manager.respond(text, gesture)
-            except BahisError:
-                raise
-            except Exception as error:  # noqa: BLE001 - one session's crash stays in it
-                session.failed = f"{type(error).__name__}: {error}"
-                raise RequestError(f"dialogue {sid} failed: {session.failed}",
-                                   status=500) from None
-            executed = None
-            if answer.executed is not None:
-                report = execute(self.situation, answer.executed)
-                executed = report.as_dict()
-            session.seen_step = self.situation.step
-            turn = self._record(session, answer, text, gesture, executed)
-            self._flush(world_changed=executed is not None)
-            return turn
+            return session
+
+    def check_gesture(self, gesture: str | None) -> None:
+        """A pointing target must be an individual of the world (404 with did-you-mean)."""
+        if gesture is not None and gesture not in self.situation.kb.individuals():
+            raise UnknownNameError("gesture target", gesture, self.situation.kb.individuals())
+
+    def answer(self, session: Session, user_input: str | NBest, text: str | None,
+               gesture: str | None, heard: dict[str, Any] | None = None) -> dict[str, Any]:
+        """The robot's answer to one user turn of a live session, which the caller has taken
+        the lock for: typed words or an N-best list of acts (a recognised recording, whose
+        record ``heard`` is kept with the turn); an executed command is run in the world."""
+        from scenarios.world.execution import execute
+
+        manager = session.manager
+        if session.seen_step != self.situation.step:
+            manager.refresh()  # the world changed since its last turn
+        try:
+            reply = manager.respond(user_input, gesture)
+        except BahisError:
+            raise
+        except Exception as error:  # noqa: BLE001 - one session's crash stays in it
+            session.failed = f"{type(error).__name__}: {error}"
+            raise RequestError(f"dialogue {session.id} failed: {session.failed}",
+                               status=500) from None
+        executed = None
+        if reply.executed is not None:
+            report = execute(self.situation, reply.executed)
+            executed = report.as_dict()
+        session.seen_step = self.situation.step
+        turn = self._record(session, reply, text, gesture, executed, heard)
+        self._flush(world_changed=executed is not None)
+        return turn
 
     def _record(self, session: Session, answer: SystemTurn, text: str | None,
-                gesture: str | None, executed: dict[str, Any] | None = None) -> dict[str, Any]:
+                gesture: str | None, executed: dict[str, Any] | None = None,
+                heard: dict[str, Any] | None = None) -> dict[str, Any]:
         turn = answer.as_json()
-        session.turns.append({"user": text, "gesture": gesture, "system": turn,
-                              "execution": executed})
+        entry = {"user": text, "gesture": gesture, "system": turn, "execution": executed}
+        if heard is not None:
+            entry["heard"] = heard
+        session.turns.append(entry)
         self._publish("turn", {"dialogue": session.id, "user": session.user, "text": text,
                                "gesture": gesture, "system": turn, "done": answer.done,
                                "execution": executed})

@@ -28,12 +28,15 @@ from starlette.staticfiles import StaticFiles
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.app.serve.service import RequestError, Service
 from scenarios.app.serve.sparql import check_query, results_json
+from scenarios.app.serve.speech import MAX_BYTES, SpeechTurns
 
 STREAM_QUEUE = 1000
 """Events kept for a slow stream reader; past that its stream ends (it reconnects)."""
 KEEPALIVE_S = 15.0
 """A comment line on an idle stream this often, so proxies and clients keep it open."""
 SPARQL_JSON = "application/sparql-results+json"
+WAV_TYPES = ("audio/wav", "audio/x-wav", "audio/wave", "audio/vnd.wave",
+             "application/octet-stream")
 
 Handler = Callable[[Request], Awaitable[Response]]
 
@@ -52,6 +55,7 @@ class Web:
     def __init__(self, service: Service, token: str | None = None) -> None:
         self.service = service
         self.token = token
+        self.speech = SpeechTurns(service)
         self._streams: set[Callable[[], None]] = set()
         self._loop: asyncio.AbstractEventLoop | None = None
 
@@ -151,6 +155,39 @@ class Web:
         check_query(query)
         result = await run_in_threadpool(self.service.sparql, query)
         return JSONResponse(results_json(result), media_type=SPARQL_JSON)
+
+    # ------------------------------------------------------------------ speech
+    async def hear(self, request: Request) -> Response:
+        """``POST /api/dialogues/{id}/speech``: a WAV recording of the user's turn
+        (``?gesture=ID`` points); answered with what was heard and the robot's turn."""
+        self._authorised(request)
+        kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        if kind not in WAV_TYPES:
+            raise RequestError(f"speech: unsupported content type {kind!r} (send the "
+                               "recording as audio/wav)", status=415)
+        declared = request.headers.get("content-length", "")
+        if declared.isdigit() and int(declared) > MAX_BYTES:
+            raise RequestError(f"speech: the recording is {int(declared)} bytes, at most "
+                               f"{MAX_BYTES} are taken (one utterance)", status=413)
+        data = bytearray()
+        async for chunk in request.stream():
+            data += chunk
+            if len(data) > MAX_BYTES:
+                raise RequestError(f"speech: the recording is over {MAX_BYTES} bytes (one "
+                                   "utterance)", status=413)
+        sid = request.path_params["sid"]
+        gesture = request.query_params.get("gesture") or None
+        return JSONResponse(await run_in_threadpool(self.speech.hear, sid, bytes(data), gesture))
+
+    async def spoken(self, request: Request) -> Response:
+        """``GET /api/dialogues/{id}/turns/{n}/audio``: a system turn spoken (WAV)."""
+        number = request.path_params["n"]
+        if not number.isdigit():
+            raise RequestError(f"audio: the turn number must be a positive integer, got "
+                               f"{number!r}")
+        data = await run_in_threadpool(self.speech.audio, request.path_params["sid"],
+                                       int(number))
+        return Response(data, media_type="audio/wav", headers={"Cache-Control": "no-store"})
 
     # ------------------------------------------------------------------ the stream
     async def stream(self, request: Request) -> Response:
@@ -258,6 +295,10 @@ class Web:
             Route("/api/dialogues/{sid}/turns",
                   self.write(lambda d, r: service.turn(r.path_params["sid"], d)),
                   methods=["POST"]),
+            Route("/api/dialogues/{sid}/speech", self.guard(self.hear), methods=["POST"]),
+            Route("/api/dialogues/{sid}/turns/{n}/audio", self.guard(self.spoken),
+                  methods=["GET"]),
+            Route("/api/speech", self.read(lambda r: self.speech.status())),
             Route("/api/stream", self.guard(self.stream)),
             Mount("/static", StaticFiles(directory=_static_dir()), name="static"),
         ]

@@ -19,7 +19,7 @@ from scenarios.app.speech.audio import Audio, read_wav
 from scenarios.app.speech.devices import AudioDevices
 from scenarios.app.speech.errors import SpeechError
 from scenarios.app.speech.language import DomainLanguage
-from scenarios.app.speech.recognition import Recogniser, RecognitionConfig
+from scenarios.app.speech.recognition import Recogniser, Recognition, RecognitionConfig
 from scenarios.app.speech.synthesis import Synthesiser
 from scenarios.app.speech.understanding import understand
 
@@ -53,10 +53,19 @@ class Listener:
         self.parser = manager.parser
         self.recogniser = Recogniser(DomainLanguage.of(manager), config)
 
-    def hear(self, audio: Audio, source: str) -> SpokenTurn:
-        """One recording as a user turn."""
-        recognition = self.recogniser.recognise(audio)
-        nbest = understand(self.parser, recognition,
+    def hear(self, audio: Audio, source: str, pointing: str | None = None) -> SpokenTurn:
+        """One recording as a user turn (``pointing``: the individual she points at)."""
+        return self.understood(self.recogniser.recognise(audio), source, pointing)
+
+    def understood(self, recognition: Recognition, source: str,
+                   pointing: str | None = None) -> SpokenTurn:
+        """A recording already recognised as a user turn: each word string parsed (with the
+        pointing gesture), the readings combined into the N-best list of acts.
+
+        `hear` is `Recogniser.recognise` then this; a caller that holds a lock around the
+        dialogue manager recognises outside it and understands inside.
+        """
+        nbest = understand(self.parser, recognition, pointing,
                            max_hypotheses=self.recogniser.config.max_nbest)
         record: dict[str, object] = {
             "audio": source,

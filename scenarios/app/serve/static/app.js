@@ -167,11 +167,23 @@ function say(who, text, detail) {
   }
   $("chat").appendChild(line);
   $("chat").scrollTop = $("chat").scrollHeight;
+  return line;
 }
 
 function showError(error) { say("robot", "(" + error.message + ")"); }
 
+// The robot's turn in the chat; the dialogue ends with an executed command or a goodbye.
+function answered(turn) {
+  let detail = turn.summary_action;
+  if (turn.executed) detail += ` — executes ${turn.executed.action} ` +
+    `${turn.executed.object} to ${turn.executed.to}`;
+  const line = say("robot", turn.text, detail);
+  if (turn.executed || turn.summary_action === "bye") state.dialogue = null;
+  return line;
+}
+
 async function startDialogue() {
+  if (talk.recorder) await talk.recorder.cancel();
   $("chat").replaceChildren();
   $("speaker").textContent = state.human;
   try {
@@ -185,6 +197,13 @@ async function startDialogue() {
   }
 }
 
+function takePointing() {
+  const gesture = state.pointing;
+  state.pointing = null;
+  $("pointing").textContent = "";
+  return gesture;
+}
+
 async function submit(event) {
   event.preventDefault();
   const text = $("text").value.trim();
@@ -193,19 +212,156 @@ async function submit(event) {
   if (!state.dialogue) return;
   say("user", text + (state.pointing ? ` [points at ${state.pointing}]` : ""));
   $("text").value = "";
-  const gesture = state.pointing;
-  state.pointing = null;
-  $("pointing").textContent = "";
+  const gesture = takePointing();
   try {
-    const turn = await api(`/api/dialogues/${state.dialogue}/turns`, { text, gesture });
-    let detail = turn.summary_action;
-    if (turn.executed) detail += ` — executes ${turn.executed.action} ` +
-      `${turn.executed.object} to ${turn.executed.to}`;
-    say("robot", turn.text, detail);
-    if (turn.executed || turn.summary_action === "bye") state.dialogue = null;
+    answered(await api(`/api/dialogues/${state.dialogue}/turns`, { text, gesture }));
   } catch (error) {
     showError(error);
   }
+}
+
+// ---------------------------------------------------------------- push-to-talk
+// Hold the button while speaking (or tap it, speak, and tap it again): the recording goes to
+// the server, which recognises it with the domain's recogniser; the answer is shown and,
+// with "speak the answers", fetched as speech and played.
+const talk = { recorder: null, pressedAt: 0, latched: false, busy: false, max: 30 };
+const TAP_MS = 300;
+
+function speechHint(text) { $("speech-hint").textContent = text || ""; }
+
+function talkLabel(text) { $("talk").textContent = text || "Hold to talk"; }
+
+function press(event) {
+  if (event) event.preventDefault();
+  if ($("talk").disabled || talk.busy) return;
+  if (talk.recorder.recording) { if (talk.latched) release(); return; }
+  talk.pressedAt = performance.now();
+  talk.latched = false;
+  speechHint("");
+  $("talk").setAttribute("aria-pressed", "true");
+  $("talk").dataset.seconds = "0";
+  talkLabel("Opening the microphone…");
+  talk.recorder.start().then(() => {
+    if (talk.recorder.recording) {
+      talkLabel(talk.latched ? "Listening… press again to send" : "Listening… release to send");
+    }
+  }, (error) => {
+    talk.recorder.starting = null;
+    $("talk").setAttribute("aria-pressed", "false");
+    talkLabel();
+    speechHint(error.message);
+  });
+}
+
+function release(event) {
+  if (event) event.preventDefault();
+  if (!talk.recorder.recording) return;
+  if (!talk.latched && performance.now() - talk.pressedAt < TAP_MS) {
+    talk.latched = true; // a tap: record until the next one
+    talkLabel("Listening… press again to send");
+    return;
+  }
+  $("talk").setAttribute("aria-pressed", "false");
+  talkLabel();
+  talk.recorder.stop().then(({ wav, seconds }) => spoken(wav, seconds))
+    .catch((error) => speechHint(error.message));
+}
+
+async function spoken(wav, seconds) {
+  if (seconds < 0.2) {
+    speechHint("too short: hold the button while you speak");
+    return;
+  }
+  talk.busy = true;
+  $("talk").disabled = true;
+  try {
+    if (!state.dialogue) await startDialogue();
+    if (!state.dialogue) return;
+    const pointing = state.pointing;
+    const gesture = takePointing();
+    const line = say("user", "(recognising…)");
+    line.classList.add("spoken");
+    const response = await fetch(`/api/dialogues/${state.dialogue}/speech` +
+      (gesture ? "?gesture=" + encodeURIComponent(gesture) : ""), {
+      method: "POST", body: wav,
+      headers: { "Content-Type": "audio/wav",
+                 ...(token() ? { Authorization: "Bearer " + token() } : {}) } });
+    const data = await response.json();
+    if (!response.ok) {
+      line.remove();
+      throw new Error(data.error || response.statusText);
+    }
+    const heard = data.heard.words.length ? data.heard.words[0] : null;
+    line.firstChild.textContent = `${state.human} (spoken): ` +
+      (heard ? heard.text : "(nothing recognised)") + (pointing ? ` [points at ${pointing}]` : "");
+    const act = document.createElement("span");
+    act.className = "act";
+    act.textContent = heard ? `heard with confidence ${heard.confidence.toFixed(2)}` +
+      (data.heard.words.length > 1 ? `; ${data.heard.words.length - 1} other hypotheses` : "") +
+      ` (${seconds.toFixed(1)} s recorded)` : `${seconds.toFixed(1)} s recorded`;
+    line.appendChild(act);
+    line.dataset.heard = heard ? heard.text : "";
+    const robot = answered(data.turn);
+    if ($("speak-answers").checked) await play(data.speech, robot);
+  } catch (error) {
+    showError(error);
+  } finally {
+    talk.busy = false;
+    $("talk").disabled = false;
+  }
+}
+
+async function play(url, line) {
+  try {
+    const response = await fetch(url);
+    if (!response.ok) throw new Error((await response.json()).error || response.statusText);
+    const audio = new Audio(URL.createObjectURL(await response.blob()));
+    line.dataset.audio = "fetched";
+    audio.addEventListener("ended", () => { line.dataset.audio = "played"; });
+    await audio.play();
+    line.dataset.audio = "playing";
+  } catch (error) {
+    speechHint("the answer was not spoken: " + error.message);
+  }
+}
+
+async function setUpTalk() {
+  const button = $("talk");
+  talk.recorder = new Recorder((seconds) => {
+    button.dataset.seconds = seconds.toFixed(2);
+    if (seconds >= talk.max) release();
+  });
+  button.addEventListener("pointerdown", (event) => {
+    if (event.button !== 0) return;
+    button.setPointerCapture(event.pointerId); // the release counts even off the button
+    press(event);
+  });
+  button.addEventListener("pointerup", release);
+  button.addEventListener("pointercancel", release);
+  button.addEventListener("keydown", (event) => {
+    if ((event.key === " " || event.key === "Enter") && !event.repeat) press(event);
+  });
+  button.addEventListener("keyup", (event) => {
+    if (event.key === " " || event.key === "Enter") release(event);
+  });
+  let status = null;
+  try { status = await api("/api/speech"); } catch (error) { /* an older server */ }
+  const why = status ? status.recognition.reason || Microphone.unavailable()
+    : "the server has no speech endpoint";
+  if (why) {
+    button.disabled = true;
+    button.title = why;
+    speechHint("Push-to-talk is off: " + why + ".");
+  }
+  if (status) {
+    talk.max = status.max_seconds;
+    if (!status.synthesis.available) {
+      $("speak-answers").checked = false;
+      $("speak-answers").disabled = true;
+      if (!why) speechHint("Answers are shown, not spoken: " + status.synthesis.reason + ".");
+    }
+  }
+  button.dataset.ready = why ? "no" : "yes";
 }
 
 function connect() {
@@ -238,6 +394,7 @@ async function main() {
   });
   $("say").addEventListener("submit", submit);
   $("restart").addEventListener("click", startDialogue);
+  setUpTalk().catch(showError);
   connect();
   await refresh();
   $("scenario").textContent = state.world.name;
