@@ -10,7 +10,8 @@ joined by an arrow to the true one when they differ. Made to be read at a glance
   (`visible_polygon`), so it stops at walls and goes through doors;
 - every object is labelled; labels are placed one by one (room names, furniture, agents, then
   objects) at the first of a ring of positions whose box overlaps no label placed before, with
-  a thin leader line when a label had to move away from its object;
+  a thin leader line when a label had to move away from its object (the colours, the labels
+  and their placement are `scenarios.app.layout`'s, shared with the page of ``bahis serve``);
 - objects smaller than `MIN_MARK_FRACTION` of the plan are drawn at that size, so a cup stays
   visible beside a bed.
 
@@ -29,16 +30,26 @@ from typing import Any
 
 import numpy as np
 
-from ontology import Kind
+from scenarios.app.layout import (
+    HUMAN_COLOURS,
+    LINE_SPACING,
+    ROBOT_COLOUR,
+    Box,
+    LabelPlacer,
+    LabelRequest,
+    Offset,
+    agent_colours,
+    drawn_objects,
+    human_colours,
+    leader_end,
+    needs_leader,
+    plan_labels,
+)
 from scenarios.errors import ScenarioError
 from scenarios.files import atomic_write_bytes
 from scenarios.world.situation import Situation
 
 FALLBACK_COLOUR = "0.55"
-ROBOT_COLOUR = "tab:purple"
-HUMAN_COLOURS = ("tab:orange", "tab:blue", "tab:green", "tab:red", "tab:brown", "tab:pink",
-                 "tab:olive", "tab:cyan", "gold", "black")
-"""One per human, in the scenario's order (cycled beyond ten)."""
 FURNITURE_COLOUR = "#d9c7a7"
 MIN_MARK_FRACTION = 0.012
 """The smallest side an object is drawn with, as a share of the plan's larger side."""
@@ -59,11 +70,6 @@ def _colour(situation: Situation, name: str) -> str:
             if is_color_like(word.replace(" ", "")):
                 return word.replace(" ", "")
     return FALLBACK_COLOUR
-
-
-def human_colours(humans: Sequence[str]) -> dict[str, str]:
-    """Each human's colour, distinct for up to ten humans."""
-    return {h: HUMAN_COLOURS[i % len(HUMAN_COLOURS)] for i, h in enumerate(humans)}
 
 
 # -- what she can see -------------------------------------------------------------------------
@@ -107,51 +113,59 @@ def visible_polygon(x: float, y: float, yaw_deg: float, fov_deg: float, range_m:
     return np.vstack([[x, y], points])
 
 
-# -- labels that do not overlap ---------------------------------------------------------------
-_RING = [(0.0, 0.0)] + [(r * math.cos(math.radians(a)), r * math.sin(math.radians(a)))
-                        for r in (7, 13, 21, 31, 44) for a in range(90, 450, 30)]
-"""Label offsets in points tried in order: on the anchor, then rings around it."""
+# -- labels that do not overlap (the placement shared with the served page: layout) ----------
+STYLES: dict[str, dict[str, Any]] = {
+    "room": {"weight": "bold", "color": "0.35"},
+    "furniture": {"color": "0.2", "bbox": {"boxstyle": "square,pad=0.1", "facecolor":
+                                           FURNITURE_COLOUR, "alpha": 0.8, "edgecolor": "none"}},
+    "agent": {"weight": "bold"},
+    "object": {"color": "black", "bbox": {"boxstyle": "square,pad=0.1", "facecolor": "white",
+                                          "alpha": 0.75, "edgecolor": "none"}},
+}
+STYLES["belief"] = STYLES["object"]
+"""matplotlib's text style of each kind of label (`layout.FONT_PT` gives the sizes)."""
+
+
+def _box(bbox: Any) -> Box:
+    return Box(float(bbox.x0), float(bbox.y0), float(bbox.x1), float(bbox.y1))
 
 
 @dataclass
 class _Placer:
-    """Places texts one at a time where their box overlaps no box placed before (and, if it
-    can, no obstacle: agents, object marks)."""
+    """Places the plan's labels (`layout.plan_labels`) with `layout.LabelPlacer`, measuring
+    each text with matplotlib's renderer (display units)."""
 
     ax: Any
     renderer: Any
-    boxes: list[tuple[str, Any]] = field(default_factory=list)
-    obstacles: list[Any] = field(default_factory=list)
+    placer: LabelPlacer = field(default_factory=LabelPlacer)
 
-    def place(self, text: str, anchor: tuple[float, float], *, offsets: Sequence[tuple[float,
-              float]] = tuple(_RING), leader: bool = False, **style: Any) -> Any:
+    def place(self, request: LabelRequest) -> Any:
         from matplotlib.transforms import ScaledTranslation
 
         fig = self.ax.figure
-        artist = self.ax.text(anchor[0], anchor[1], text,
-                              **{"ha": "center", "va": "center", "zorder": 8, **style})
-        best: tuple[tuple[int, int], tuple[float, float], Any] | None = None
-        for dx, dy in offsets:
-            artist.set_transform(self.ax.transData
-                                 + ScaledTranslation(dx / 72, dy / 72, fig.dpi_scale_trans))
-            box = artist.get_window_extent(self.renderer).expanded(1.0, 1.0).padded(1.5)
-            score = (sum(box.overlaps(b) for _, b in self.boxes),
-                     sum(box.overlaps(b) for b in self.obstacles))
-            if best is None or score < best[0]:
-                best = (score, (dx, dy), box)
-            if score == (0, 0):
-                break
-        assert best is not None  # offsets is never empty
-        _, (dx, dy), box = best
-        artist.set_transform(self.ax.transData
-                             + ScaledTranslation(dx / 72, dy / 72, fig.dpi_scale_trans))
-        self.boxes.append((text, box))
-        if leader and math.hypot(dx, dy) > 10:  # a line from the anchor to the box's edge
-            ax_, ay_ = self.ax.transData.transform(anchor)
-            edge = self.ax.transData.inverted().transform(
-                (min(max(ax_, box.x0), box.x1), min(max(ay_, box.y0), box.y1)))
-            self.ax.plot([anchor[0], edge[0]], [anchor[1], edge[1]], color="0.45",
-                         linewidth=0.5, zorder=7)
+        style = {**STYLES[request.kind], "fontsize": request.size_pt}
+        if request.kind in LINE_SPACING:  # matplotlib's own spacing otherwise
+            style["linespacing"] = request.line_spacing
+        if request.colour is not None:
+            style["color"] = request.colour
+        artist = self.ax.text(request.anchor[0], request.anchor[1], request.text,
+                              **{"ha": request.align, "va": "center", "zorder": 8, **style})
+
+        def moved(offset: Offset) -> None:
+            artist.set_transform(self.ax.transData + ScaledTranslation(
+                offset[0] / 72, offset[1] / 72, fig.dpi_scale_trans))
+
+        def box_at(offset: Offset) -> Box:
+            moved(offset)
+            return _box(artist.get_window_extent(self.renderer).padded(1.5))
+
+        offset, box = self.placer.place(request.text, box_at, request.offsets)
+        moved(offset)
+        if needs_leader(request, offset):  # a line from the anchor to the box's edge
+            anchor = self.ax.transData.transform(request.anchor)
+            edge = self.ax.transData.inverted().transform(leader_end(tuple(anchor), box))
+            self.ax.plot([request.anchor[0], edge[0]], [request.anchor[1], edge[1]],
+                         color="0.45", linewidth=0.5, zorder=7)
         return artist
 
 
@@ -223,7 +237,7 @@ def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan
         title += f"; dashed: where {agent} believes objects are"
     ax.set_title(title, fontsize=10)
 
-    colours = {situation.robot: ROBOT_COLOUR, **human_colours(situation.humans)}
+    colours = agent_colours(situation)
     for room in rooms:
         (x0, y0), (x1, y1) = room.min_xy, room.max_xy
         _footprint(ax, ((x0 + x1) / 2, (y0 + y1) / 2), ((x1 - x0) / 2, (y1 - y0) / 2), 0,
@@ -255,9 +269,7 @@ def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan
                 [who.y, who.y + 0.4 * math.sin(math.radians(who.yaw_deg))], color=colour,
                 linewidth=2, zorder=5)
 
-    placed = [o.id for o in scenario.objects]  # not every movable the ontology declares
-    movable = [name for name in situation.kb.individuals(Kind.MOVABLE) if name in half]
-    objects = [name for name in placed if name in set(movable)]
+    objects = drawn_objects(situation)
     object_marks = {}
     for name in objects:
         pose = reasoner.pose_of(name)
@@ -265,7 +277,6 @@ def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan
         object_marks[name] = _footprint(ax, (pose.x, pose.y), size, pose.yaw_deg,
                                                  facecolor=_colour(situation, name),
                                                  edgecolor="black", linewidth=0.5, zorder=4)
-    believed_lines = []
     if agent is not None:
         for name in objects:
             believed = reasoner.believed_pose(agent, name)
@@ -280,36 +291,15 @@ def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan
                 ax.annotate("", xy=(true.x, true.y), xytext=(believed.x, believed.y),
                             arrowprops={"arrowstyle": "->", "linestyle": "--",
                                         "color": colours[agent]}, zorder=6)
-                believed_lines.append((name, believed))
 
     fig.canvas.draw()  # lays out the axes, so text boxes are measured where they will be
     renderer = fig.canvas.get_renderer()
     placer = _Placer(ax, renderer)
-    placer.obstacles = [m.get_window_extent(renderer) for m in agent_marks]
-    placer.obstacles += [m.get_window_extent(renderer) for m in object_marks.values()]
-    for room in rooms:
-        (x0, y0), (x1, y1) = room.min_xy, room.max_xy
-        ax_offsets = [(0.0, 0.0)] + [(dx, dy) for dx in (0, 40, 80, 120, 160) for dy in (0, -12)]
-        placer.place(room.id, (x0 + 0.1, y1 - 0.2), offsets=ax_offsets, fontsize=9,
-                     weight="bold", color="0.35", ha="left")
-    for item in scenario.furniture:
-        pose = reasoner.pose_of(item.id)
-        placer.place(item.id.replace("_", "\n"), (pose.x, pose.y), fontsize=5.5, color="0.2",
-                     linespacing=0.9, bbox={"boxstyle": "square,pad=0.1", "facecolor":
-                                            FURNITURE_COLOUR, "alpha": 0.8, "edgecolor": "none"})
-    for name in (situation.robot, *situation.humans):
-        who = reasoner.agent_pose(name)
-        placer.place(name, (who.x, who.y), offsets=[(0.0, -17.0), *_RING[1:]], fontsize=7,
-                     color=colours[name], weight="bold")
-    label_style = {"fontsize": 5.5, "color": "black",
-                   "bbox": {"boxstyle": "square,pad=0.1", "facecolor": "white", "alpha": 0.75,
-                            "edgecolor": "none"}}
-    for name in objects:
-        pose = reasoner.pose_of(name)
-        placer.place(name, (pose.x, pose.y), offsets=_RING[1:], leader=True, **label_style)
-    for name, believed in believed_lines:
-        placer.place(f"{agent} believes: {name}", (believed.x, believed.y), offsets=_RING[1:],
-                     leader=True, **{**label_style, "color": colours[agent]})
+    placer.placer.obstacles = [_box(m.get_window_extent(renderer)) for m in agent_marks]
+    placer.placer.obstacles += [_box(m.get_window_extent(renderer))
+                                for m in object_marks.values()]
+    for request in plan_labels(situation, agent):
+        placer.place(request)
 
     handles: list[Any] = [Line2D([], [], marker="o", linestyle="none", markersize=8,
                                  color=colours[situation.robot], label=f"{situation.robot} "
@@ -332,7 +322,7 @@ def draw_floor_plan(situation: Situation, agent: str | None = None) -> FloorPlan
                        fontsize=7, frameon=False, borderaxespad=0.0)
     entries = tuple(t.get_text() for t in legend.get_texts())
     marks = {name: patch.get_window_extent(renderer) for name, patch in object_marks.items()}
-    return FloorPlan(fig, entries, colours, views, placer.boxes, marks)
+    return FloorPlan(fig, entries, colours, views, placer.placer.boxes, marks)
 
 
 def render_floor_plan(situation: Situation, out: str | Path, agent: str | None = None) -> Path:
@@ -352,5 +342,5 @@ def render_floor_plan(situation: Situation, out: str | Path, agent: str | None =
     return atomic_write_bytes(out, picture.getvalue())
 
 
-__all__ = ["FloorPlan", "draw_floor_plan", "human_colours", "render_floor_plan",
-           "visible_polygon", "wall_segments"]
+__all__ = ["HUMAN_COLOURS", "ROBOT_COLOUR", "FloorPlan", "draw_floor_plan", "human_colours",
+           "render_floor_plan", "visible_polygon", "wall_segments"]
