@@ -183,10 +183,21 @@ class LabelPlacer:
     Attributes:
         boxes: the labels placed so far, with their boxes.
         obstacles: boxes labels should keep off (markers of agents and objects).
+        frame: the drawing's edges, when labels past them would be cut off (a box outside
+            counts as much as one overlapping label); None: the drawing grows to fit them.
     """
 
     boxes: list[tuple[str, Box]] = field(default_factory=list)
     obstacles: list[Box] = field(default_factory=list)
+    frame: Box | None = None
+
+    def _outside(self, box: Box) -> int:
+        frame = self.frame
+        if frame is None:
+            return 0
+        inside = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0
+                  and box.y1 <= frame.y1)
+        return 0 if inside else 1
 
     def place(self, text: str, box_at: Callable[[Offset], Box],
               offsets: Sequence[Offset]) -> tuple[Offset, Box]:
@@ -196,7 +207,7 @@ class LabelPlacer:
         best: tuple[tuple[int, int], Offset, Box] | None = None
         for offset in offsets:
             box = box_at(offset)
-            score = (sum(box.overlaps(b) for _, b in self.boxes),
+            score = (sum(box.overlaps(b) for _, b in self.boxes) + self._outside(box),
                      sum(box.overlaps(b) for b in self.obstacles))
             if best is None or score < best[0]:
                 best = (score, offset, box)

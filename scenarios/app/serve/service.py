@@ -256,10 +256,10 @@ class Service:
         with self.lock:
             return plan.agents_json(self.situation)
 
-    def world(self) -> dict[str, Any]:
-        """``GET /api/world``."""
+    def world(self, agent: str | None = None) -> dict[str, Any]:
+        """``GET /api/world`` (``agent``: a human whose misplaced beliefs are labelled)."""
         with self.lock:
-            return plan.world_json(self.situation)
+            return plan.world_json(self.situation, self._agent(agent, humans_only=True))
 
     def facts(self, agent: str | None = None) -> dict[str, list[list[str]]]:
         """``GET /api/facts``: the ``bahis facts --json`` document."""

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 from scenarios.app.serve.service import RequestError, Service, Session
 
 if TYPE_CHECKING:
+    from scenarios.app.speech.recognition import Recogniser
     from scenarios.app.speech.turns import Listener
 
 MAX_SECONDS = 30.0
@@ -31,6 +32,8 @@ MAX_BYTES = 8 * 1024 * 1024
 """The largest upload read: 30 s of 16-bit stereo at 48 kHz fits with room to spare."""
 VOICE = "en-us"
 """The robot's espeak-ng voice."""
+KEPT_RECOGNISERS = 8
+"""Recognisers kept (one per user and world step); each holds its decoder and model."""
 
 def recognition_missing() -> str | None:
     """Why the server cannot recognise speech (None: it can)."""
@@ -66,7 +69,7 @@ class SpeechTurns:
     def __init__(self, service: Service, voice: str = VOICE) -> None:
         self.service = service
         self.voice = voice
-        self._listeners: dict[str, tuple[Listener, threading.Lock]] = {}
+        self._recognisers: dict[tuple[str, int], tuple[Recogniser, threading.Lock]] = {}
         self._build = threading.Lock()
 
     @staticmethod
@@ -78,24 +81,30 @@ class SpeechTurns:
                 "max_seconds": MAX_SECONDS}
 
     def _listener(self, session: Session) -> tuple[Listener, threading.Lock]:
-        """The session's recogniser, built at its first spoken turn (from its manager's domain
-        and user; a fraction of a second) and kept while the session is open."""
+        """A listener for the session, and the lock of its decoder. The recogniser is built
+        from the manager's language (a fraction of a second to a few seconds) and shared by
+        the sessions of the same user in the same world (the same step), whose languages are
+        the same; the few most recent are kept."""
         from scenarios.app.speech.errors import SpeechUnavailable
+        from scenarios.app.speech.language import DomainLanguage
+        from scenarios.app.speech.recognition import Recogniser
         from scenarios.app.speech.turns import Listener
 
         with self._build:
-            found = self._listeners.get(session.id)
-            if found is None:
-                with self.service.lock:
-                    open_ids = {d["id"] for d in self.service.dialogues()}
-                    for sid in [s for s in self._listeners if s not in open_ids]:
-                        del self._listeners[sid]  # sessions the service has dropped
-                    try:
-                        listener = Listener(session.manager)
-                    except SpeechUnavailable as error:
-                        raise RequestError(str(error), status=503) from None
-                found = self._listeners[session.id] = (listener, threading.Lock())
-            return found
+            with self.service.lock:  # the language reads the knowledge base
+                key = (session.user, self.service.situation.step)
+                found = self._recognisers.pop(key, None)
+                language = DomainLanguage.of(session.manager) if found is None else None
+            if found is None:  # the decoder is built outside the lock
+                try:
+                    found = (Recogniser(language), threading.Lock())
+                except SpeechUnavailable as error:
+                    raise RequestError(str(error), status=503) from None
+            self._recognisers[key] = found  # the most recent last
+            while len(self._recognisers) > KEPT_RECOGNISERS:
+                self._recognisers.pop(next(iter(self._recognisers)))
+        recogniser, decoding = found
+        return Listener(session.manager, recogniser=recogniser), decoding
 
     def hear(self, sid: str, data: bytes, gesture: str | None = None) -> dict[str, Any]:
         """``POST /api/dialogues/{id}/speech``: one recorded user turn, answered.
@@ -125,7 +134,7 @@ class SpeechTurns:
         session = self.service.live_session(sid)
         self.service.check_gesture(gesture)
         listener, decoding = self._listener(session)
-        with decoding:  # one decoder per session: its turns are recognised one at a time
+        with decoding:  # a decoder recognises one recording at a time
             recognition = listener.recogniser.recognise(audio)
         with self.service.lock:
             session = self.service.live_session(sid)  # it may have ended meanwhile

@@ -280,7 +280,7 @@ class Web:
         return [
             Route("/", page),
             Route("/api/agents", self.read(lambda r: service.agents())),
-            Route("/api/world", self.read(lambda r: service.world())),
+            Route("/api/world", self.read(lambda r: service.world(agent(r)))),
             Route("/api/facts", self.read(lambda r: service.facts(agent(r)))),
             Route("/api/divergence", self.read(lambda r: service.divergence(agent(r)))),
             Route("/api/beliefs", self.read(lambda r: service.beliefs(str(agent(r, True))))),

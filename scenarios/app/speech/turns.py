@@ -47,11 +47,14 @@ class Listener:
     Args:
         manager: the dialogue manager (its domain's words, its parser).
         config: the recogniser's parameters.
+        recogniser: one already built for this manager's language (the same user in the same
+            world: managers may share it); None: built here, with ``config``.
     """
 
-    def __init__(self, manager: DialogueManager, config: RecognitionConfig | None = None) -> None:
+    def __init__(self, manager: DialogueManager, config: RecognitionConfig | None = None,
+                 recogniser: Recogniser | None = None) -> None:
         self.parser = manager.parser
-        self.recogniser = Recogniser(DomainLanguage.of(manager), config)
+        self.recogniser = recogniser or Recogniser(DomainLanguage.of(manager), config)
 
     def hear(self, audio: Audio, source: str, pointing: str | None = None) -> SpokenTurn:
         """One recording as a user turn (``pointing``: the individual she points at)."""

@@ -39,10 +39,26 @@ function box(parent, thing, cls, position) {
             parent);
 }
 
-function label(parent, text, x, y, cls) {
-  const node = el("text", { x: X(x), y: Y(y), class: cls, "text-anchor": "middle" }, parent);
-  node.textContent = text;
-  return node;
+// A label the server placed (the rules of bahis render: no label on another): its lines are
+// stretched to exactly the width the server gave them, so the box it placed is the box drawn.
+function drawLabel(parent, label) {
+  const group = el("g", { class: `label label-${label.kind}`, "data-label": label.of }, parent);
+  if (label.leader) {
+    const [[ax, ay], [bx, by]] = label.leader;
+    el("line", { x1: X(ax), y1: Y(ay), x2: X(bx), y2: Y(by), class: "leader" }, group);
+  }
+  const [x0, y0, x1, y1] = label.box;
+  el("rect", { x: X(x0), y: Y(y1), width: x1 - x0, height: y1 - y0, class: "label-bg" }, group);
+  for (const line of label.lines) {
+    const text = el("text", { x: X(line.x), y: Y(line.y), "font-size": label.size,
+                              textLength: line.width, lengthAdjust: "spacingAndGlyphs",
+                              ...(label.bold ? { "font-weight": "bold" } : {}),
+                              // inline: a style rule would win over a fill attribute
+                              ...(label.colour ? { style: `fill: ${label.colour}` } : {}) },
+                  group);
+    text.textContent = line.text;
+  }
+  return group;
 }
 
 function point(thing) {
@@ -67,12 +83,12 @@ function draw() {
   for (const room of rooms) {
     el("rect", { x: X(room.min[0]), y: Y(room.max[1]), width: room.max[0] - room.min[0],
                  height: room.max[1] - room.min[1], class: "room" }, svg);
-    label(svg, room.id, room.min[0] + 0.6, room.max[1] - 0.3, "room-label");
   }
   const chosen = world.agents.find((a) => a.id === state.human);
+  const hers = chosen ? chosen.colour : "#e07b00";
   if (chosen) {
     el("polygon", { points: chosen.view.map(([x, y]) => `${X(x)},${Y(y)}`).join(" "),
-                    class: "cone", "data-cone": chosen.id }, svg);
+                    class: "cone", "data-cone": chosen.id, fill: hers, stroke: hers }, svg);
   }
   for (const wall of world.walls) {
     el("rect", { x: X(wall.min[0]), y: Y(wall.max[1]), width: wall.max[0] - wall.min[0],
@@ -83,8 +99,8 @@ function draw() {
                      (state.pointing === item.id ? " pointed" : ""));
     node.dataset.id = item.id;
     node.addEventListener("click", () => point(item));
-    label(svg, item.id.replaceAll("_", " ").toLowerCase(), item.position[0],
-          item.position[1] - 0.05, "thing-label");
+    const title = el("title", {}, node);
+    title.textContent = item.id;
   }
   for (const obj of world.objects) {
     const node = box(svg, obj, "object" + (state.pointing === obj.id ? " pointed" : ""));
@@ -99,23 +115,35 @@ function draw() {
     if (!belief.differs || !half[belief.id]) continue;
     const thing = half[belief.id];
     const outline = box(svg, thing, "believed", belief.position);
-    outline.setAttribute("stroke", thing.colour);
+    outline.setAttribute("stroke", hers);
     outline.dataset.believed = belief.id;
     el("line", { x1: X(belief.position[0]), y1: Y(belief.position[1]),
                  x2: X(belief.true_position[0]), y2: Y(belief.true_position[1]),
-                 class: "belief-arrow" }, svg);
-    label(svg, `${state.human}: ${belief.id}`, belief.position[0], belief.position[1] - 0.3,
-          "belief-label");
+                 class: "belief-arrow", stroke: hers, "marker-end": "url(#arrow-head)" }, svg);
   }
   for (const agent of world.agents) {
     const cls = agent.kind === "robot" ? "agent-robot" : "agent-human";
     const [x, y] = agent.position;
     const yaw = agent.yaw_deg * Math.PI / 180;
     el("line", { x1: X(x), y1: Y(y), x2: X(x + 0.4 * Math.cos(yaw)), y2: Y(y + 0.4 * Math.sin(yaw)),
-                 stroke: agent.kind === "robot" ? "#7b3fb0" : "#e07b00", "stroke-width": 0.06 },
-       svg);
-    el("circle", { cx: X(x), cy: Y(y), r: 0.2, class: cls, "data-agent": agent.id }, svg);
-    label(svg, agent.id, x, y - 0.42, "agent-label " + cls);
+                 stroke: agent.colour, "stroke-width": 0.06 }, svg);
+    el("circle", { cx: X(x), cy: Y(y), r: 0.2, class: cls, fill: agent.colour,
+                   "data-agent": agent.id }, svg);
+  }
+  const head = el("marker", { id: "arrow-head", viewBox: "0 0 10 10", refX: 9, refY: 5,
+                              markerWidth: 5, markerHeight: 5, orient: "auto-start-reverse" },
+                  el("defs", {}, svg));
+  el("path", { d: "M 0 0 L 10 5 L 0 10 z", fill: hers }, head);
+  for (const label of world.labels) drawLabel(svg, label);
+  const key = $("key");
+  key.replaceChildren();
+  for (const agent of world.agents) {
+    const item = document.createElement("span");
+    item.className = "key-item";
+    item.innerHTML = `<svg width="12" height="12"><circle cx="6" cy="6" r="5"></circle></svg>`;
+    item.querySelector("circle").setAttribute("fill", agent.colour);
+    item.append(" " + agent.id + (agent.kind === "robot" ? " (the robot)" : ""));
+    key.appendChild(item);
   }
   const rows = $("divergences").querySelector("tbody");
   rows.replaceChildren();
@@ -142,7 +170,7 @@ function draw() {
 
 async function refresh() {
   const [world, beliefs, divergences] = await Promise.all([
-    api("/api/world"),
+    api("/api/world" + (state.human ? "?agent=" + encodeURIComponent(state.human) : "")),
     state.human ? api("/api/beliefs?agent=" + state.human) : [],
     state.human ? api("/api/divergence?agent=" + state.human) : []]);
   Object.assign(state, { world, beliefs, divergences });

@@ -10,6 +10,7 @@ without espeak-ng, pocketsphinx, Playwright or a Chromium.
 from __future__ import annotations
 
 import importlib.util
+import itertools
 import os
 import shutil
 import subprocess
@@ -18,7 +19,7 @@ import wave
 from pathlib import Path
 
 import pytest
-from conftest import TOKEN
+from conftest import TOKEN, LiveServer
 
 REQUEST = "bring me the book on my bedside table"
 ROOT = Path(__file__).resolve().parents[4]
@@ -115,9 +116,9 @@ def test_without_the_speech_tools_the_server_says_what_to_install(client, monkey
 
 
 # ---------------------------------------------------------------------- in Chromium
-@needs_pocketsphinx
-@needs_espeak
-def test_push_to_talk_in_chromium_with_a_fake_microphone(live, request_wav):
+@pytest.fixture(scope="module")
+def fake_mic_browser(request_wav):
+    """Chromium whose microphone plays the request once, from when the page opens it."""
     from test_serve_page import _chromium  # the same browser lookup and skip reasons
 
     sync_api = pytest.importorskip("playwright.sync_api",
@@ -130,34 +131,99 @@ def test_push_to_talk_in_chromium_with_a_fake_microphone(live, request_wav):
             browser = playwright.chromium.launch(executable_path=executable, args=[
                 "--no-sandbox", "--use-fake-ui-for-media-stream",
                 "--use-fake-device-for-media-stream", "--autoplay-policy=no-user-gesture-required",
-                # played once from the moment the page opens the microphone
                 f"--use-file-for-fake-audio-capture={request_wav}%noloop"])
         except sync_api.Error as error:
             pytest.skip(f"Chromium at {executable} does not start: {str(error).splitlines()[0]}")
-        try:
-            page = browser.new_page(viewport={"width": 1300, "height": 900})
-            errors: list[str] = []
-            page.on("pageerror", lambda error: errors.append(str(error)))
-            page.goto(f"{live.url}/?token={TOKEN}&human=ALICE")
-            page.wait_for_selector("#chat .turn-robot")
-            page.wait_for_selector("#talk[data-ready=yes]")
-            page.hover("#talk")
-            page.mouse.down()
-            # held until the whole file has been captured, then released
-            page.wait_for_function(f"Number(document.querySelector('#talk').dataset.seconds) "
-                                   f"> {_seconds(request_wav) + 0.4}", timeout=15_000)
-            with page.expect_response(lambda r: r.url.endswith("/audio"),
-                                      timeout=30_000) as audio:
-                page.mouse.up()
-            assert audio.value.status == 200
-            assert audio.value.headers["content-type"] == "audio/wav"
-            page.wait_for_selector("#chat .turn-robot[data-audio]", timeout=10_000)
-            heard = page.get_attribute("#chat .turn-user.spoken", "data-heard")
-            answer = page.locator("#chat .turn-robot").last.inner_text()
-            SHOTS.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=str(SHOTS / "alice-spoken-turn.png"))
-        finally:
-            browser.close()
-    assert heard == REQUEST
-    assert "inform-divergent-belief" in answer and "kitchen" in answer
+        yield browser
+        browser.close()
+
+
+@pytest.fixture(scope="module")
+def served(flat_scenario):
+    """One server for the browser tests (they open dialogues, execute nothing)."""
+    from scenarios.app.serve import Service
+    from scenarios.world.situation import Situation
+
+    situation = Situation(flat_scenario)
+    situation.play()
+    service = Service(situation)
+    with LiveServer(service, TOKEN) as server:
+        yield server
+    service.close()
+
+
+@pytest.fixture
+def alice_page(fake_mic_browser, served):
+    page = fake_mic_browser.new_page(viewport={"width": 1300, "height": 900})
+    errors: list[str] = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(f"{served.url}/?token={TOKEN}&human=ALICE")
+    page.wait_for_selector("#chat .turn-robot")
+    page.wait_for_selector("[data-label=BROWN_BOOK].label-belief")
+    yield page
+    page.close()
     assert errors == []
+
+
+DRAWN_LABELS = """() => [...document.querySelectorAll('#plan g.label')].map((g) => {
+  const boxes = [...g.querySelectorAll('text')].map((t) => t.getBBox());
+  return [g.dataset.label, Math.min(...boxes.map((b) => b.x)), Math.min(...boxes.map((b) => b.y)),
+          Math.max(...boxes.map((b) => b.x + b.width)),
+          Math.max(...boxes.map((b) => b.y + b.height))];
+})"""
+
+
+def _overlapping(drawn: list[list]) -> list[tuple[str, str]]:
+    slack = 0.01  # glyphs' ink may touch: a centimetre of the plan
+    return [(a[0], b[0]) for a, b in itertools.combinations(drawn, 2)
+            if a[1] + slack < b[3] and b[1] + slack < a[3]
+            and a[2] + slack < b[4] and b[2] + slack < a[4]]
+
+
+def test_the_drawn_labels_do_not_overlap_and_humans_differ_in_colour(alice_page):
+    page = alice_page
+    for human in ("ALICE", "BOB"):
+        if human != "ALICE":
+            page.select_option("#human", human)
+            page.wait_for_selector("[data-label=BROWN_BOOK].label-belief", state="detached")
+        drawn = page.evaluate(DRAWN_LABELS)  # as the browser laid the texts out, in metres
+        assert len(drawn) >= 12 + 3 + 3
+        assert _overlapping(drawn) == [], human
+    fills = page.eval_on_selector_all("circle[data-agent]",
+                                      "cs => cs.map((c) => c.getAttribute('fill'))")
+    assert len(set(fills)) == 3
+
+
+@needs_pocketsphinx
+def test_push_to_talk_in_chromium_with_a_fake_microphone(alice_page, request_wav):
+    page = alice_page
+    page.wait_for_selector("#talk[data-ready=yes]")
+    page.hover("#talk")
+    page.mouse.down()
+    # held until the whole file has been captured, then released
+    page.wait_for_function(f"Number(document.querySelector('#talk').dataset.seconds) "
+                           f"> {_seconds(request_wav) + 0.4}", timeout=15_000)
+    with page.expect_response(lambda r: r.url.endswith("/audio"), timeout=30_000) as audio:
+        page.mouse.up()
+    assert audio.value.status == 200
+    assert audio.value.headers["content-type"] == "audio/wav"
+    page.wait_for_selector("#chat .turn-robot[data-audio]", timeout=10_000)
+    assert page.get_attribute("#chat .turn-user.spoken", "data-heard") == REQUEST
+    answer = page.locator("#chat .turn-robot").last.inner_text()
+    assert "inform-divergent-belief" in answer and "kitchen" in answer
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / "alice-spoken-turn.png"))
+
+
+def test_a_denied_microphone_is_one_clear_line(alice_page):
+    page = alice_page
+    page.evaluate("""() => { navigator.mediaDevices.getUserMedia = () =>
+        Promise.reject(new DOMException('Permission denied', 'NotAllowedError')); }""")
+    page.wait_for_selector("#talk:not([disabled])")
+    page.hover("#talk")
+    page.mouse.down()
+    page.wait_for_function("document.querySelector('#speech-hint').textContent !== ''")
+    page.mouse.up()
+    hint = page.inner_text("#speech-hint")
+    assert "denied the microphone" in hint and "allow it" in hint
+    assert page.locator("#chat .turn-user").count() == 0  # nothing was sent
