@@ -66,10 +66,11 @@ def body_json(situation: Situation, name: str, half: dict[str, Any]) -> dict[str
 
 
 def _css(colour: str) -> str:
-    """A matplotlib colour (a name, a grey level such as "0.55") as CSS hex."""
-    from matplotlib.colors import to_hex
+    """A matplotlib colour as CSS: a CSS colour name as it is ("brown"), anything else (a grey
+    level such as "0.55", which CSS does not read) as hex."""
+    from matplotlib.colors import CSS4_COLORS, to_hex
 
-    return str(to_hex(colour))
+    return colour if colour in CSS4_COLORS else str(to_hex(colour))
 
 
 def objects_json(situation: Situation) -> list[dict[str, Any]]:

@@ -62,7 +62,11 @@ def test_no_label_covers_another_in_the_flat_where_robot_and_alice_stand_togethe
 
 def test_no_label_covers_another_in_the_kitchen():
     situation = Situation(load_scenario(KITCHEN))
-    _check_readable(situation, world_json(situation))
+    world = world_json(situation)
+    _check_readable(situation, world)
+    # a steel cup has no colour word: grey, in a form CSS reads (not matplotlib's "0.55")
+    colours = {o["id"]: o["colour"] for o in world["objects"]}
+    assert colours["STEEL_CUP"] == "#8c8c8c" and colours["BLUE_CUP"] == "blue"
 
 
 def test_every_human_her_own_colour_and_the_same_labels_as_render(flat):

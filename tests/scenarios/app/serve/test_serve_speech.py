@@ -10,6 +10,7 @@ without espeak-ng, pocketsphinx, Playwright or a Chromium.
 from __future__ import annotations
 
 import importlib.util
+import io
 import itertools
 import os
 import shutil
@@ -77,8 +78,13 @@ def test_a_recording_is_heard_answered_and_the_answer_spoken(client, request_wav
     assert kept["user"] == REQUEST and kept["heard"] == body["heard"]
     spoken = client.get(body["speech"])
     assert spoken.status_code == 200 and spoken.headers["content-type"] == "audio/wav"
-    with wave.open(__import__("io").BytesIO(spoken.content)) as reader:
+    with wave.open(io.BytesIO(spoken.content)) as reader:
         assert reader.getnframes() / reader.getframerate() > 1.5  # a sentence, not a click
+    # her next dialogue in the same world is heard by the same recogniser (no rebuild)
+    again = _post(client, _open(client), request_wav.read_bytes()).json()
+    assert again["turn"]["summary_action"] == "inform-divergent-belief"
+    step = client.app.state.service.situation.step
+    assert list(client.app.state.web.speech._recognisers) == [("ALICE", step)]
 
 
 @needs_pocketsphinx
