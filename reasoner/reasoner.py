@@ -464,8 +464,11 @@ class GeometricReasoner:
             return
         agent, subject = getattr(change, "agent", None), getattr(change, "subject", None)
         if agent in self._state.worlds and subject in self._index:
+            # where it is *now*: what she was told, even if it moves before the next update
+            pose = self._state.pose[self._index[subject]].copy()
+            pose.flags.writeable = False
             with self._told_lock:
-                self._state.told.append((agent, subject))
+                self._state.told.append((agent, subject, pose))
 
     def _apply_told(self) -> dict[str, set[int]]:
         """Move the believed poses of what humans were told (queued by `_on_change`); returns
@@ -473,10 +476,10 @@ class GeometricReasoner:
         with self._told_lock:
             told, self._state.told = self._state.told, []
         applied = self._state.told_applied
-        for human, subject in told:
+        for human, subject, pose in told:
             world, i = self._state.worlds[human], self._index[subject]
             if self.layout.is_object[i]:
-                world.set_pose(i, self._state.pose[i].copy(), carry=False)
+                world.set_pose(i, pose.copy(), carry=False)
             else:
                 world.known_furniture[i] = True
             applied.setdefault(human, set()).add(i)
@@ -693,6 +696,13 @@ class GeometricReasoner:
                 if seen_place and i not in perceive and world.present[i]:
                     world.withdraw(i)
                     gone.append(i)
+        # told about and then perceived elsewhere in the same update (the robot handed her what
+        # it had just told her about): her graph holds the told facts, so what she perceived is
+        # written, not taken for already written
+        perceived_after_telling = told & set(update.tolist())
+        for i in perceived_after_telling:
+            world.written.pop(i, None)
+        told = told - perceived_after_telling
         changed = world.take_unwritten()
         furniture = ~layout.is_object & ~world.known_furniture
         furniture &= her.visible | (self.config.humans_know_furniture and moment.first)

@@ -86,7 +86,8 @@ class ReasonerState:
     belief_dirty: set[str] = saved_as(SET)  # humans told or given a belief since then
     robot_pending: set[int] = saved_as(SET)  # bodies whose true facts may need writing
     robot_written: dict[str, tuple[RelationPair, ...]] = saved_as(MAPPING)  # the robot's graph
-    told: list[tuple[str, str]] = saved_as(LIST)  # (human, subject) told, not yet applied
+    told: list[tuple[str, str, np.ndarray]] = saved_as(LIST)  # (human, subject, true pose
+    # then) told, not yet applied; the poses are read-only
     told_applied: dict[str, set[int]] = saved_as(SET_MAP)  # applied since the last update
 
 

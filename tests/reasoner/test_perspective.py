@@ -184,6 +184,46 @@ def test_a_told_belief_stays_consistent_with_the_geometry(books):
     assert [rec.how for rec in kb.provenance("ALICE", "BROWN_BOOK")][:2] == ["perceived", "told"]
 
 
+def test_what_she_perceives_after_being_told_replaces_what_she_was_told(books):
+    """Told where the book is, she then watches it being put back where she first believed it
+    before the next update (the robot hands her what it has just told her about): her graph
+    says what she saw, not what she was told."""
+    r, kb = books
+    r.move_agent("ALICE", (2.0, 2.0), -90.0)  # facing away from the bedside table
+    r.place_on("BROWN_BOOK", "KITCHEN_TABLE", (-0.3, 0.0))
+    r.update(1, "the robot moves the book while she looks away")
+    kb.inform("ALICE", "BROWN_BOOK", step=2, cause="the robot tells Alice")
+    assert kb.facts_about("ALICE", "BROWN_BOOK") == kb.facts_about(None, "BROWN_BOOK")
+    r.look_at("ALICE", "BEDSIDE_TABLE")
+    r.place_on("BROWN_BOOK", "BEDSIDE_TABLE")
+    report = r.update(2, "the robot puts the book back in front of her")
+    assert report.perceived["ALICE"] == ("BROWN_BOOK",)
+    assert kb.facts_about("ALICE", "BROWN_BOOK") == [("isIn", "BEDROOM"),
+                                                     ("isOn", "BEDSIDE_TABLE")]
+    assert rows(kb, "ALICE") == set()
+    assert [rec.how for rec in kb.provenance("ALICE", "BROWN_BOOK")][-2:] == [
+        "told", "perceived"]
+
+
+def test_she_believes_what_she_was_told_not_where_it_went_unseen_afterwards(books):
+    """Told where the book is, she does not see it moved elsewhere before the next update: she
+    believes the told place, and seeing that place empty later withdraws her belief."""
+    r, kb = books
+    r.move_agent("ALICE", (2.0, 2.0), -90.0)
+    r.place_on("BROWN_BOOK", "KITCHEN_TABLE", (-0.3, 0.0))
+    r.update(1, "the robot moves the book while she looks away")
+    told_pose = r.pose_of("BROWN_BOOK")
+    kb.inform("ALICE", "BROWN_BOOK", step=2, cause="the robot tells Alice")
+    r.place_on("BROWN_BOOK", "BEDSIDE_TABLE")  # behind her
+    report = r.update(2, "the robot takes the book back to the bedroom")
+    assert report.perceived["ALICE"] == ()
+    assert r.believed_pose("ALICE", "BROWN_BOOK") == told_pose
+    assert ("isOn", "KITCHEN_TABLE") in kb.facts_about("ALICE", "BROWN_BOOK")
+    r.look_at("ALICE", "KITCHEN_TABLE")
+    report = r.update(3, "she looks at the kitchen table")
+    assert report.withdrawn["ALICE"] == ("BROWN_BOOK",)
+
+
 def test_injected_belief_is_kept_until_seen_otherwise(books):
     r, kb = books
     r.look_at("ALICE", (0.0, 0.0, 1.0))
