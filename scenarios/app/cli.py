@@ -348,14 +348,20 @@ def cmd_serve(args: argparse.Namespace) -> int:
     from scenarios.format.loader import load_scenario
 
     scenario = load_scenario(args.scenario)
-    from scenarios.app.serve.run import serve
-    from scenarios.world.situation import Situation
+    from scenarios.app.serve.run import is_restart, open_world, serve
 
-    situation = Situation(scenario)
-    if not args.no_events:
-        situation.play()
-    return serve(situation, host=args.host, port=args.port, token=args.token,
-                 policy_file=args.policy_file, out=sys.stderr)
+    # a store a server journaled is restored from its journal; any other must be empty
+    config = _kb_config(args)
+    if not is_restart(config):
+        config = _new_store(scenario, args)
+    situation, journal, replay = open_world(scenario, config, play_events=not args.no_events,
+                                            out=sys.stderr)
+    try:
+        return serve(situation, host=args.host, port=args.port, token=args.token,
+                     policy_file=args.policy_file, out=sys.stderr, journal=journal,
+                     replay=replay)
+    finally:
+        situation.kb.close()
 
 
 def _port(text: str) -> int:
@@ -554,7 +560,8 @@ def _parser() -> argparse.ArgumentParser:
                       "(default en-us)")
 
     serve = command("serve", cmd_serve, "serve the world, the knowledge base and dialogue "
-                    "sessions over HTTP, with a live page", json_flag=False)
+                    "sessions over HTTP, with a live page (--kb DIR: kept on disk, restored "
+                    "at a restart)", json_flag=False, store=True)
     serve.add_argument("--host", default="127.0.0.1",
                        help="the address to bind (default 127.0.0.1: this machine only)")
     serve.add_argument("--port", type=_port, default=8000, help="the port (default 8000)")

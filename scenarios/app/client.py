@@ -20,6 +20,11 @@ queries, perception and event inputs, dialogue sessions, and the live event stre
     print(dialogue.greeting["text"])
     print(dialogue.say("bring me the book on my bedside table")["text"])
 
+It also speaks the part of `scenarios.world.Situation` and `kb.KnowledgeBase` a script reading
+beliefs uses (``play()``, ``.kb``, ``divergences``, ``provenance``, ``export``), so a script
+written against a situation in process runs against a server with its construction line
+changed to ``situation = Client(url)``.
+
 Errors the server answers (4xx/5xx) raise `ClientError` with its one-line message and status.
 """
 
@@ -31,10 +36,12 @@ import urllib.parse
 import urllib.request
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from kb.divergence import Divergence
+from kb.records import BeliefRecord
 from ontology.errors import BahisError
 
 
@@ -163,6 +170,19 @@ class Client:
         with self._open(method, path, body) as response:
             return json.loads(response.read())
 
+    # ------------------------------------------------------------------ as a situation
+    @property
+    def kb(self) -> Client:
+        """The server's knowledge base: this client (`divergences`, `provenance`, `export`,
+        `sparql`... as `kb.KnowledgeBase` has them), as ``situation.kb`` in process."""
+        return self
+
+    def play(self) -> list[str]:
+        """Plays the rest of the server's event script (nothing once played, which a server
+        does when it starts unless told not to); returns the events played."""
+        result: list[str] = self._request("POST", "/api/play", {})["played"]
+        return result
+
     @staticmethod
     def _query(path: str, **params: str | None) -> str:
         given = {k: v for k, v in params.items() if v is not None}
@@ -197,6 +217,30 @@ class Client:
         return [Divergence(str(row["agent"]), str(row["subject"]), str(row["property"]),
                            row["robot_value"], row["agent_value"])
                 for row in self.divergence(agent)]
+
+    def provenance(self, agent: str, subject: str | None = None,
+                   inferred: bool = False) -> list[BeliefRecord]:
+        """Why and when ``agent`` believes what she does (about ``subject``): the
+        `kb.BeliefRecord`s `kb.KnowledgeBase.provenance` gives in process."""
+        rows = self._request("GET", self._query("/api/provenance", agent=agent, subject=subject,
+                                                inferred="true" if inferred else None))
+        return [BeliefRecord(row["agent"], row["subject"], row["how"], int(row["step"]),
+                             row["cause"], row.get("rule", ""),
+                             tuple(row["fact"]) if row.get("fact") else None)  # type: ignore[arg-type]
+                for row in rows]
+
+    def export(self, path: str | Path, format: str | None = None) -> None:  # noqa: A002
+        """Writes the server's whole dataset to ``path`` (atomically), as
+        `kb.KnowledgeBase.export`: ``format`` ``"trig"`` or ``"nquads"``; None: from the
+        suffix (.nq -> N-Quads), TriG otherwise."""
+        from scenarios.files import atomic_write_bytes
+
+        path = Path(path)
+        if format is None:
+            format = "nquads" if path.suffix.lower() == ".nq" else "trig"  # noqa: A001
+        with self._open("GET", self._query("/api/export", format=format)) as response:
+            data = response.read()
+        atomic_write_bytes(path, data)
 
     def beliefs(self, agent: str) -> list[dict[str, Any]]:
         """Where a human believes each object is, beside its true position."""

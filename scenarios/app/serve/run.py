@@ -1,12 +1,69 @@
-"""Running the server: the application on uvicorn, until interrupted."""
+"""Running the server: the world opened (built, or restored from its journal), then the
+application on uvicorn, until interrupted."""
 
 from __future__ import annotations
 
 import ipaddress
-from typing import TextIO
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
 
+from scenarios.app.serve.journal import Header, Journal, JournalError, empty_store, has_journal
 from scenarios.app.serve.service import Service, ServiceConfig
 from scenarios.world.situation import Situation
+
+if TYPE_CHECKING:
+    from kb import KBConfig
+    from scenarios.format.model import Scenario
+
+
+def is_restart(config: KBConfig) -> bool:
+    """Whether the store ``config`` names is one a server journaled (a restart on it
+    restores it)."""
+    return config.path is not None and has_journal(Path(config.path))
+
+
+def open_world(scenario: Scenario, config: KBConfig, play_events: bool = True,
+               out: TextIO | None = None) -> tuple[Situation, Journal | None,
+                                                   list[dict[str, Any]]]:
+    """The situation to serve in the store ``config`` names, its journal (on-disk stores
+    only), and the journaled writes still to replay (`Service.replay`).
+
+    A new on-disk store gets a journal before its world is built into it (a crash while
+    building leaves a journal to restart from). A store that has one is rebuilt: emptied,
+    the scenario's world built into it (with its events when they were played the first
+    time; ``play_events`` is then ignored), and its journal handed back to be replayed.
+    """
+    from scenarios.world.situation import SituationConfig
+
+    journal = None
+    entries: list[dict[str, Any]] = []
+    path = Path(config.path) if config.path is not None else None
+    if path is not None and has_journal(path):
+        journal, header, entries = Journal.reopen(path)
+        try:
+            if header.scenario != scenario.name:
+                raise JournalError(f"{path}: holds the served world of scenario "
+                                   f"{header.scenario!r}, not {scenario.name!r}")
+            play_events = header.events_played
+            empty_store(path)
+            if out is not None:
+                out.write(f"bahis serve: restoring {path} from its journal ({len(entries)} "
+                          "writes)\n")
+                out.flush()
+        except BaseException:
+            journal.close()
+            raise
+    elif path is not None:
+        journal = Journal.create(path, Header(scenario.name, play_events))
+    try:
+        situation = Situation(scenario, SituationConfig(kb=config))
+        if play_events:
+            situation.play()
+    except BaseException:
+        if journal is not None:
+            journal.close()
+        raise
+    return situation, journal, entries
 
 
 def _is_loopback(host: str) -> bool:
@@ -38,8 +95,10 @@ def _check_free(host: str, port: int) -> None:
 
 def serve(situation: Situation, host: str = "127.0.0.1", port: int = 8000,
           token: str | None = None, policy_file: str | None = None,
-          out: TextIO | None = None) -> int:
-    """Serves a situation on ``host:port`` until Ctrl-C; returns the exit code."""
+          out: TextIO | None = None, journal: Journal | None = None,
+          replay: list[dict[str, Any]] | None = None) -> int:
+    """Serves a situation on ``host:port`` until Ctrl-C; returns the exit code. With a
+    ``journal`` every committed write is journaled, after ``replay`` is applied again."""
     from ontology.errors import BahisError
 
     try:
@@ -50,7 +109,14 @@ def serve(situation: Situation, host: str = "127.0.0.1", port: int = 8000,
         raise BahisError(f"bahis serve needs the 'serve' extra ({error.name} is missing): "
                          "pip install 'bahis[serve]'") from None
     _check_free(host, port)
-    service = Service(situation, ServiceConfig(policy_file=policy_file))
+    service = Service(situation, ServiceConfig(policy_file=policy_file), journal)
+    if replay:
+        where = str(journal.path) if journal is not None else "journal"
+        try:
+            service.replay(replay, where)
+        except BaseException:
+            service.close()
+            raise
     app = make_app(service, token)
     if out is not None:
         if not _is_loopback(host) and token is None:

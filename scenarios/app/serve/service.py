@@ -11,6 +11,13 @@ built-in ``"divergence"`` one (``divergence`` events: rows appeared and resolved
 collected while the lock is held, so each write publishes exactly what *it* changed, in order,
 to every listener (the stream), together with ``world`` (the new true poses) and ``turn``
 (a dialogue turn) events.
+
+With a `scenarios.app.serve.journal.Journal`, every committed write is also appended to it
+(before it is answered), as the normalised input that reproduces it, and `Service.replay`
+applies such entries again: how ``bahis serve --kb DIR`` comes back after a restart.
+
+A learnt policy without a policy file is trained (once, then shared by the sessions) outside
+the lock: the other requests go on meanwhile.
 """
 
 from __future__ import annotations
@@ -23,10 +30,11 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from his import DialogueManager, SystemTurn
+from his import DialogueConfig, DialogueManager, SystemTurn
 from kb.rules.subscriptions import Event as KBEvent
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.app.serve import plan
+from scenarios.app.serve.journal import Journal
 from scenarios.world.situation import Situation
 
 Listener = Callable[[str, dict[str, Any]], None]
@@ -34,6 +42,9 @@ Listener = Callable[[str, dict[str, Any]], None]
 and its data."""
 
 POLICIES = ("hdc", "ba-hdc", "learnt", "ba-learnt")
+PERCEPTION_CAUSE = "perception (POST /api/perception)"
+EVENTS_SOURCE = "POST /api/events"  # an event's provenance names it (replays included)
+EXPORT_FORMATS = {"trig": "application/trig", "nquads": "application/n-quads"}
 
 
 class RequestError(BahisError, ValueError):
@@ -159,10 +170,15 @@ class Service:
         >>> service.close()
     """
 
-    def __init__(self, situation: Situation, config: ServiceConfig | None = None) -> None:
+    def __init__(self, situation: Situation, config: ServiceConfig | None = None,
+                 journal: Journal | None = None) -> None:
         self.situation = situation
         self.config = config or ServiceConfig()
+        self.journal = journal
         self.lock = threading.RLock()
+        self._training = threading.Lock()  # one learnt policy trained at a time
+        self._factories: dict[str, Callable[[], Any]] = {}
+        self._before_restart = 0  # dialogue ids up to this one were opened before a restart
         self._listeners: list[Listener] = []
         self._sessions: dict[str, Session] = {}
         self._ids = itertools.count(1)
@@ -184,11 +200,76 @@ class Service:
         return collect
 
     def close(self) -> None:
-        """Ends the knowledge-base subscriptions."""
+        """Ends the knowledge-base subscriptions (and closes the journal)."""
         with self.lock:
             for subscription in self._subscriptions:
                 self.situation.kb.unsubscribe(subscription)
             self._subscriptions = []
+            if self.journal is not None:
+                self.journal.close()
+                self.journal = None
+
+    # ------------------------------------------------------------------ the journal
+    def _commit(self, entry: dict[str, Any]) -> None:
+        """Journals one write that succeeded (durable before it is answered)."""
+        if self.journal is None:
+            return
+        try:
+            self.journal.append({**entry, "step": self.situation.step})
+        except OSError as error:
+            raise RequestError(f"the write was applied but could not be journaled "
+                               f"({error.strerror}): a restart would lose it", status=500) from None
+
+    def replay(self, entries: list[dict[str, Any]], where: str = "journal") -> int:
+        """Applies journaled writes again, in order (a restart); returns how many. Nothing is
+        journaled or published meanwhile.
+
+        Raises:
+            JournalError: an entry that is not one or does not replay to its recorded step
+                (the scenario changed since it was journaled).
+        """
+        from scenarios.app.serve.journal import JournalError
+        from scenarios.world.execution import execute
+
+        situation = self.situation
+        with self.lock:
+            journal, self.journal = self.journal, None
+            try:
+                for number, entry in enumerate(entries, 2):
+                    at = f"{where}:{number}"
+                    try:
+                        if "perception" in entry:
+                            self._perceived(entry["perception"])
+                        elif "event" in entry:
+                            self._apply_event(entry["event"], EVENTS_SOURCE)
+                        elif "play" in entry:
+                            situation.play()
+                        elif "tell" in entry:
+                            situation.kb.tell(entry["tell"], {entry["about"]: [
+                                (str(r), str(o)) for r, o in entry["facts"]]},
+                                step=int(entry["at"]), cause=str(entry["cause"]))
+                        elif "execute" in entry:
+                            execute(situation, tuple(entry["execute"]))
+                        elif "dialogue" in entry:
+                            number_of = int(str(entry["dialogue"]).lstrip("d"))
+                            self._before_restart = max(self._before_restart, number_of)
+                        else:
+                            raise JournalError(f"{at}: unknown entry {json.dumps(entry)[:60]}")
+                    except (KeyError, TypeError, ValueError) as error:
+                        raise JournalError(f"{at}: malformed entry ({error!r})") from None
+                    except BahisError as error:
+                        if isinstance(error, JournalError):
+                            raise
+                        raise JournalError(f"{at}: does not replay ({error})") from None
+                    if situation.step != entry.get("step"):
+                        raise JournalError(
+                            f"{at}: replays to step {situation.step}, journaled at step "
+                            f"{entry.get('step')} (was the scenario changed since?)")
+                self._batch = []  # what the replay changed is the state, not news
+                self._ids = itertools.count(self._before_restart + 1)
+            finally:
+                self.journal = journal
+        return len(entries)
 
     # ------------------------------------------------------------------ listeners
     def listen(self, listener: Listener) -> Callable[[], None]:
@@ -316,38 +397,87 @@ class Service:
                           None if head is None else float(head)))
         if not moves and not walks:
             raise RequestError("perception: nothing perceived (give objects or agents)")
+        normalised = {
+            "objects": [{"id": n, "position": list(p), "yaw_deg": y} for n, p, y in moves],
+            "agents": [{"id": n, "position": list(p), "yaw_deg": y, "head_height": h}
+                       for n, p, y, h in walks]}
         with self.lock:
-            reasoner = situation.reasoner
-            for name, position, yaw in moves:
-                reasoner.set_pose(name, position, yaw)
-            for name, position, yaw, head in walks:
-                reasoner.move_agent(name, position, yaw_deg=yaw)
-                if head is not None:
-                    reasoner.set_head_height(name, head)
-            situation.step += 1
-            report = reasoner.update(step=situation.step, cause="perception (POST /api/perception)")
+            report = self._perceived(normalised)
             changed = self._flush(world_changed=True)
+            self._commit({"perception": normalised})
             return {"time": situation.step, "changed": changed,
                     "perceived": {h: list(s) for h, s in report.perceived.items() if s},
                     "withdrawn": {h: list(s) for h, s in report.withdrawn.items() if s}}
 
+    def _perceived(self, body: Mapping[str, Any]) -> Any:
+        """Applies a validated perception body: the new poses, then one reasoner update."""
+        situation = self.situation
+        reasoner = situation.reasoner
+        for item in body["objects"]:
+            reasoner.set_pose(item["id"], tuple(item["position"]), item["yaw_deg"])
+        for item in body["agents"]:
+            reasoner.move_agent(item["id"], tuple(item["position"]), yaw_deg=item["yaw_deg"])
+            if item["head_height"] is not None:
+                reasoner.set_head_height(item["id"], item["head_height"])
+        situation.step += 1
+        return reasoner.update(step=situation.step, cause=PERCEPTION_CAUSE)
+
     def event(self, document: Any) -> dict[str, Any]:
         """``POST /api/events``: one scenario event, in its YAML shape as JSON."""
-        from scenarios.format.parse_script import read_event
-
-        event = read_event(self.situation.scenario, json.dumps(document), "POST /api/events")
         with self.lock:
-            report = self.situation.apply(event)
+            event, report = self._apply_event(document, EVENTS_SOURCE)
             changed = self._flush(world_changed=True)
+            self._commit({"event": document})
             return {"time": self.situation.step, "event": event.describe(), "changed": changed,
                     "perceived": {h: list(s) for h, s in report.perceived.items() if s},
                     "withdrawn": {h: list(s) for h, s in report.withdrawn.items() if s}}
 
+    def _apply_event(self, document: Any, where: str) -> tuple[Any, Any]:
+        from scenarios.format.parse_script import read_event
+
+        event = read_event(self.situation.scenario, json.dumps(document), where)
+        return event, self.situation.apply(event)
+
+    def play(self, document: Any = None) -> dict[str, Any]:
+        """``POST /api/play``: the rest of the scenario's event script (none once played)."""
+        _mapping({} if document is None else document, "play", ())
+        with self.lock:
+            reports = self.situation.play()
+            changed = self._flush(world_changed=bool(reports))
+            if reports:
+                self._commit({"play": len(reports)})
+            return {"time": self.situation.step, "played": [r.cause for r in reports],
+                    "changed": changed}
+
+    def provenance(self, agent: str, subject: str | None = None,
+                   inferred: bool = False) -> list[dict[str, Any]]:
+        """``GET /api/provenance``: `kb.KnowledgeBase.provenance` records as JSON."""
+        from dataclasses import asdict
+
+        with self.lock:
+            kb = self.situation.kb
+            if subject is not None and subject not in kb.individuals():
+                raise UnknownNameError("subject", subject, kb.individuals())
+            return [{**asdict(r), "fact": list(r.fact) if r.fact else None}
+                    for r in kb.provenance(str(self._agent(agent)), subject, inferred)]
+
+    def export(self, fmt: str = "trig") -> bytes:
+        """``GET /api/export``: the whole dataset as TriG or N-Quads."""
+        import tempfile
+        from pathlib import Path
+
+        if fmt not in EXPORT_FORMATS:
+            raise RequestError(f"export: format must be one of {', '.join(EXPORT_FORMATS)}, "
+                               f"got {fmt!r}")
+        with tempfile.TemporaryDirectory(prefix="bahis-export-") as scratch:
+            path = Path(scratch) / f"dataset.{'nq' if fmt == 'nquads' else 'trig'}"
+            with self.lock:
+                self.situation.kb.export(path, format=fmt)
+            return path.read_bytes()
+
     # ------------------------------------------------------------------ dialogues
     def open_dialogue(self, document: Any) -> dict[str, Any]:
         """``POST /api/dialogues``: a new session, answered with the greeting."""
-        from scenarios.app.chat import make_manager
-
         body = _mapping(document, "dialogue", ("user", "policy"))
         user = _field(body, "user", "dialogue", str, "a human's id", False)
         policy = _field(body, "policy", "dialogue", str, "a policy name", False) or "ba-hdc"
@@ -360,14 +490,43 @@ class Service:
                                + f"; expected one of {', '.join(POLICIES)}")
         if user is not None:
             self._agent(user, humans_only=True)
+        chosen = self._policy(policy)  # may train a policy: outside the lock
         with self.lock:
             self._make_room()
-            manager = make_manager(self.situation, policy, user, self.config.policy_file)
+            situation = self.situation
+            manager = DialogueManager(situation.kb, situation.kb.domain,
+                                      user or situation.humans[0], chosen,
+                                      DialogueConfig.for_policy(policy), step=situation.step)
             session = Session(f"d{next(self._ids)}", manager.user, policy, manager, [],
                               self.situation.step)
             turn = self._record(session, manager.start(), None, None)
             self._sessions[session.id] = session
+            self._commit({"dialogue": session.id})
             return {"id": session.id, "user": session.user, "policy": policy, "turn": turn}
+
+    def _policy(self, name: str) -> Any:
+        """A new policy object for one session. A learnt one comes from the server's policy
+        file, or, without one, from a policy trained on the first request and kept: the
+        training holds no lock the other requests need."""
+        from his import make_policy
+
+        if name not in ("learnt", "ba-learnt"):
+            return make_policy(name)
+        with self._training:
+            factory = self._factories.get(name)
+            if factory is None:
+                from scenarios.experiment import training
+
+                if self.config.policy_file is None:
+                    import sys
+
+                    print(f"bahis serve: no --policy-file: training a {name} policy for the "
+                          "first such session (the study's 60 dialogues); the server answers "
+                          "other requests meanwhile", file=sys.stderr, flush=True)
+                factory = training.policy_factory(self.situation.scenario, name,
+                                                  self.config.policy_file, progress=False)
+                self._factories[name] = factory
+        return factory()
 
     def _make_room(self) -> None:
         if len(self._sessions) < self.config.max_sessions:
@@ -384,6 +543,11 @@ class Service:
         with self.lock:
             found = self._sessions.get(sid)
             if found is None:
+                number = sid[1:] if sid.startswith("d") else ""
+                if number.isdigit() and 0 < int(number) <= self._before_restart:
+                    raise RequestError(f"unknown dialogue {sid!r}: it was opened before the "
+                                       "server restarted (dialogues do not survive a restart; "
+                                       "what they did does)", status=404)
                 raise RequestError(f"unknown dialogue {sid!r}", status=404)
             return found
 
@@ -414,6 +578,10 @@ class Service:
             manager = session.manager
             if session.seen_step != self.situation.step:
                 manager.refresh()  # the world changed since its last turn
+            told_before = len(manager.told)
+            changes: list[Any] = []
+            stop = self.situation.kb.on_belief_change(
+                lambda change: changes.append(change) if change.how == "told" else None)
             try:
                 answer = manager.respond(text, gesture)
             except BahisError:
@@ -422,14 +590,32 @@ class Service:
                 session.failed = f"{type(error).__name__}: {error}"
                 raise RequestError(f"dialogue {sid} failed: {session.failed}",
                                    status=500) from None
+            finally:
+                stop()
+                self._commit_tells(session.user, manager.told[told_before:], changes)
             executed = None
             if answer.executed is not None:
-                report = execute(self.situation, answer.executed)
+                command = answer.executed
+                report = execute(self.situation, command)
                 executed = report.as_dict()
+                self._commit({"execute": [command.action, command.object, command.to],
+                              "dialogue": sid})
             session.seen_step = self.situation.step
             turn = self._record(session, answer, text, gesture, executed)
             self._flush(world_changed=executed is not None)
             return turn
+
+    def _commit_tells(self, user: str, told: list[Any], changes: list[Any]) -> None:
+        """Journals what a turn told its user (`his.DialogueManager.told`), with the step and
+        cause the knowledge base recorded."""
+        for subject, facts in told:
+            change = next((c for c in changes if c.subject == subject), None)
+            if change is not None:
+                changes.remove(change)
+            self._commit({"tell": user, "about": subject,
+                          "facts": [list(pair) for pair in facts],
+                          "cause": change.cause if change else "dialogue: told",
+                          "at": change.step if change else self.situation.step})
 
     def _record(self, session: Session, answer: SystemTurn, text: str | None,
                 gesture: str | None, executed: dict[str, Any] | None = None) -> dict[str, Any]:

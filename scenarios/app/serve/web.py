@@ -26,7 +26,7 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
 from ontology.errors import BahisError, UnknownNameError
-from scenarios.app.serve.service import RequestError, Service
+from scenarios.app.serve.service import EXPORT_FORMATS, RequestError, Service
 from scenarios.app.serve.sparql import check_query, results_json
 
 STREAM_QUEUE = 1000
@@ -236,6 +236,17 @@ class Web:
         async def page(request: Request) -> Response:
             return FileResponse(f"{_static_dir()}/index.html")
 
+        def flag(request: Request, name: str) -> bool:
+            value = request.query_params.get(name, "false").lower()
+            if value not in ("true", "false", "1", "0"):
+                raise RequestError(f"{name}: expected true or false, got {value!r}")
+            return value in ("true", "1")
+
+        async def export(request: Request) -> Response:
+            fmt = request.query_params.get("format", "trig")
+            data = await run_in_threadpool(service.export, fmt)
+            return Response(data, media_type=EXPORT_FORMATS[fmt])
+
         async def dialogue(request: Request) -> Response:
             sid = request.path_params["sid"]
             return JSONResponse(await run_in_threadpool(lambda: service.session(sid).as_json()))
@@ -247,10 +258,15 @@ class Web:
             Route("/api/facts", self.read(lambda r: service.facts(agent(r)))),
             Route("/api/divergence", self.read(lambda r: service.divergence(agent(r)))),
             Route("/api/beliefs", self.read(lambda r: service.beliefs(str(agent(r, True))))),
+            Route("/api/provenance", self.read(lambda r: service.provenance(
+                str(agent(r, True)), r.query_params.get("subject") or None,
+                flag(r, "inferred")))),
+            Route("/api/export", self.guard(export)),
             Route("/api/sparql", self.guard(self.sparql), methods=["GET", "POST"]),
             Route("/api/perception", self.write(lambda d, r: service.perceive(d)),
                   methods=["POST"]),
             Route("/api/events", self.write(lambda d, r: service.event(d)), methods=["POST"]),
+            Route("/api/play", self.write(lambda d, r: service.play(d)), methods=["POST"]),
             Route("/api/dialogues", self.read(lambda r: service.dialogues()), methods=["GET"]),
             Route("/api/dialogues", self.write(lambda d, r: service.open_dialogue(d)),
                   methods=["POST"], name="open_dialogue"),

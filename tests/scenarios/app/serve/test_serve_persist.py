@@ -1,0 +1,161 @@
+"""``bahis serve --kb DIR`` survives ``kill -9``; ``--store sparql --kb URL`` keeps the KB in a
+SPARQL server; the journal refuses what it cannot restore."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from kb import KBConfig
+from scenarios.app.client import Client, ClientError, Dialogue
+from scenarios.app.serve import Service
+from scenarios.app.serve.journal import JOURNAL_NAME, Header, Journal, JournalError, empty_store
+from scenarios.app.serve.run import open_world
+
+ROOT = Path(__file__).resolve().parents[4]
+START_TIMEOUT_S = 120.0
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def _start(store: Path) -> tuple[subprocess.Popen[str], Client]:
+    port = _free_port()
+    process = subprocess.Popen(
+        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--port", str(port),
+         "--kb", str(store)],
+        cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE, text=True)
+    client = Client(f"http://127.0.0.1:{port}", timeout=60)
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while True:
+        try:
+            client.agents()
+            return process, client
+        except ClientError:
+            if process.poll() is not None or time.monotonic() > deadline:
+                process.kill()
+                pytest.fail(f"the server did not start: {process.communicate()[1][-2000:]}")
+            time.sleep(0.1)
+
+
+def _everything(client: Client) -> dict[str, object]:
+    """What a restart must keep: every agent's facts and divergence, the true poses, the
+    provenance of every human's beliefs."""
+    return {"facts": client.facts(), "divergence": client.divergence(), "world": client.world(),
+            "provenance": {h: client.provenance(h) for h in ("ALICE", "BOB")}}
+
+
+def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
+    store = tmp_path / "kb"
+    process, client = _start(store)
+    try:
+        client.perceive(objects=[{"id": "GREEN_BOOK", "position": [11.4, 3.55, 0.55]}],
+                        agents=[{"id": "BOB", "position": [6.0, 1.0], "yaw_deg": 45}])
+        client.event({"move": "BOB", "to": "BEDROOM"})
+        dialogue = client.dialogue("ALICE")
+        told = dialogue.say("bring me the book on my bedside table")
+        executed = dialogue.say("yes")
+        assert told["summary_action"] == "inform-divergent-belief"
+        assert executed["executed"] == {"action": "bring", "object": "BROWN_BOOK",
+                                        "to": "ALICE"}
+        before = _everything(client)
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    kinds = [next(iter(e)) for e in map(json.loads, (store / JOURNAL_NAME).read_text()
+                                        .splitlines()[1:])]
+    assert kinds == ["perception", "event", "dialogue", "tell", "execute"]
+
+    process, client = _start(store)
+    try:
+        after = _everything(client)
+        for key in before:
+            assert after[key] == before[key], key
+        with pytest.raises(ClientError, match="before the server restarted") as lost:
+            Dialogue(client, dialogue.id, dialogue.user, {}).say("thanks")
+        assert lost.value.status == 404
+        assert client.dialogue("BOB").id != dialogue.id  # ids are not reused
+    finally:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def test_the_kb_lives_in_a_sparql_server(flat_scenario, sparql_url):
+    from conftest import LiveServer
+
+    situation, journal, replay = open_world(flat_scenario, KBConfig(store="sparql",
+                                                                    url=sparql_url))
+    assert journal is None and replay == []
+    service = Service(situation)
+    try:
+        with LiveServer(service, None) as live:
+            Client(live.url).perceive(
+                objects=[{"id": "BROWN_BOOK", "position": [11.3, 3.5, 0.55]}])
+        from kb import KnowledgeBase
+
+        # another process reading the SPARQL server sees what the post changed
+        other = KnowledgeBase(flat_scenario.domain, KBConfig(store="sparql", url=sparql_url))
+        try:
+            assert ("isOn", "BEDSIDE_TABLE") in other.facts_about(None, "BROWN_BOOK")
+            assert [d.as_dict() for d in other.divergences()] == service.divergence()
+        finally:
+            other.close()
+    finally:
+        service.close()
+        situation.kb.close()
+
+
+def test_a_restart_replays_the_journal_in_process(flat_scenario, tmp_path):
+    """The same restart without processes: a store rebuilt from its journal answers as the
+    one that wrote it, and the journal's torn last line is dropped."""
+    config = KBConfig(path=tmp_path / "kb")
+    situation, journal, _ = open_world(flat_scenario, config)
+    service = Service(situation, journal=journal)
+    service.perceive({"objects": [{"id": "BROWN_BOOK", "position": [11.3, 3.5, 0.55]}]})
+    service.event({"move": "BOB", "to": "BEDROOM"})
+    before = (service.facts(), service.divergence(), service.world(),
+              service.provenance("BOB"))
+    service.close()
+    situation.kb.close()
+    with open(tmp_path / "kb" / JOURNAL_NAME, "a", encoding="utf-8") as torn:
+        torn.write('{"perception": {"obje')  # the crash came in the middle of a line
+    situation, journal, replay = open_world(flat_scenario, config)
+    service = Service(situation, journal=journal)
+    try:
+        assert service.replay(replay) == 2
+        assert (service.facts(), service.divergence(), service.world(),
+                service.provenance("BOB")) == before
+        with pytest.raises(JournalError, match="in use by another bahis serve"):
+            Journal.reopen(tmp_path / "kb")
+    finally:
+        service.close()
+        situation.kb.close()
+
+
+def test_the_journal_refuses_what_it_cannot_restore(tmp_path):
+    Journal.create(tmp_path, Header("flat-swap", True)).close()
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(JournalError, match="notes.txt, which is neither"):
+        empty_store(tmp_path)
+    (tmp_path / JOURNAL_NAME).write_text('{"journal": "bahis serve journal", "version": 1, '
+                                         '"scenario": "flat-swap", "events_played": true}\n'
+                                         'not json\n{"event": {}}\n')
+    with pytest.raises(JournalError, match=r"bahis-serve.jsonl:2: not a JSON line"):
+        Journal.reopen(tmp_path)
