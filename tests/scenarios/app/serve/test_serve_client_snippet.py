@@ -1,0 +1,52 @@
+"""The README's divergence snippet runs against a server with one line changed (the
+construction line), and prints and writes what it does in process."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import io
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[4]
+CONSTRUCTION = 'situation = Situation(load_scenario("flat"))'
+
+
+def _readme_snippet() -> str:
+    spec = importlib.util.spec_from_file_location("markdown_blocks",
+                                                  ROOT / "tests" / "docs" / "markdown_blocks.py")
+    assert spec is not None and spec.loader is not None
+    blocks = sys.modules.get("markdown_blocks") or importlib.util.module_from_spec(spec)
+    if "markdown_blocks" not in sys.modules:
+        sys.modules["markdown_blocks"] = blocks  # its dataclasses look their module up
+        spec.loader.exec_module(blocks)
+    found = [b.body for b in blocks.blocks(blocks.README)
+             if b.lang == "python" and CONSTRUCTION in b.body and "divergences" in b.body]
+    assert len(found) == 1, "the README's divergence snippet"
+    return str(found[0])
+
+
+def _run(code: str, where: Path) -> tuple[str, bytes]:
+    where.mkdir()
+    out = io.StringIO()
+    with contextlib.chdir(where), contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md", "exec"), {"__name__": "__readme__"})  # noqa: S102
+    return out.getvalue(), (where / "flat.trig").read_bytes()
+
+
+def test_the_readme_snippet_runs_against_a_server(service, tmp_path):
+    from conftest import LiveServer
+
+    snippet = _readme_snippet()
+    lines = snippet.splitlines()
+    assert lines.count(next(line for line in lines if line.startswith(CONSTRUCTION))) == 1
+    with LiveServer(service, None) as live:
+        remote = "\n".join(
+            f'from scenarios.app.client import Client; situation = Client("{live.url}")'
+            if line.startswith(CONSTRUCTION) else line for line in lines)
+        printed, exported = _run(remote, tmp_path / "remote")
+    expected_printed, expected_exported = _run(snippet, tmp_path / "in_process")
+    assert "BROWN_BOOK" in printed and "BeliefRecord(" in printed
+    assert printed == expected_printed
+    assert exported == expected_exported
