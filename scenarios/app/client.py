@@ -226,7 +226,7 @@ class Client:
                                                 inferred="true" if inferred else None))
         return [BeliefRecord(row["agent"], row["subject"], row["how"], int(row["step"]),
                              row["cause"], row.get("rule", ""),
-                             tuple(row["fact"]) if row.get("fact") else None)  # type: ignore[arg-type]
+                             tuple(row["fact"]) if row.get("fact") else None)
                 for row in rows]
 
     def export(self, path: str | Path, format: str | None = None) -> None:  # noqa: A002

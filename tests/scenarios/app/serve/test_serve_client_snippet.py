@@ -50,3 +50,28 @@ def test_the_readme_snippet_runs_against_a_server(service, tmp_path):
     assert "BROWN_BOOK" in printed and "BeliefRecord(" in printed
     assert printed == expected_printed
     assert exported == expected_exported
+
+
+def test_provenance_export_and_play_answer_one_line_errors(client):
+    records = client.get("/api/provenance", params={"agent": "ALICE", "subject": "BROWN_BOOK"})
+    assert [r["how"] for r in records.json()][:1] == ["perceived"]
+    assert client.get("/api/provenance", params={"agent": "ALICE", "inferred": "true"}).json()[
+        -1]["how"] == "inferred"
+    for params, status, words in [
+            ({"agent": "ALICEE"}, 404, "did you mean ALICE"),
+            ({"agent": "ALICE", "subject": "BROWN_BOK"}, 404, "BROWN_BOOK"),
+            ({"agent": "ALICE", "inferred": "maybe"}, 400, "inferred: expected true or false"),
+            ({}, 400, "missing the agent parameter")]:
+        answer = client.get("/api/provenance", params=params)
+        assert answer.status_code == status and words in answer.json()["error"], params
+    trig = client.get("/api/export")
+    assert trig.headers["content-type"].startswith("application/trig")
+    assert b"BROWN_BOOK" in trig.content
+    nquads = client.get("/api/export", params={"format": "nquads"}).text
+    assert nquads.count("\n") > 100 and "BROWN_BOOK" in nquads
+    refused = client.get("/api/export", params={"format": "xml"})
+    assert refused.status_code == 400 and "format must be one of trig, nquads" in refused.json()[
+        "error"]
+    assert client.post("/api/play", json={}).json()["played"] == []  # played at start
+    extra = client.post("/api/play", json={"events": 3})
+    assert extra.status_code == 400 and "play.events: unknown field" in extra.json()["error"]
