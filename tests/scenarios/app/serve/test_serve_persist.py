@@ -71,6 +71,8 @@ def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
         assert told["summary_action"] == "inform-divergent-belief"
         assert executed["executed"] == {"action": "bring", "object": "BROWN_BOOK",
                                         "to": "ALICE"}
+        # handed the book she was just told about, she believes it where she got it
+        assert [d for d in client.divergence("ALICE") if d["subject"] == "BROWN_BOOK"] == []
         before = _everything(client)
     finally:
         process.send_signal(signal.SIGKILL)
