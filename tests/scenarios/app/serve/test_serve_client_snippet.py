@@ -11,6 +11,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[4]
 CONSTRUCTION = 'situation = Situation(load_scenario("flat"))'
+TOKEN = "s3cret"  # the served flat's (conftest)
 
 
 def _readme_snippet() -> str:
@@ -35,17 +36,14 @@ def _run(code: str, where: Path) -> tuple[str, bytes]:
     return out.getvalue(), (where / "flat.trig").read_bytes()
 
 
-def test_the_readme_snippet_runs_against_a_server(service, tmp_path):
-    from conftest import LiveServer
-
+def test_the_readme_snippet_runs_against_a_server(live, tmp_path):
     snippet = _readme_snippet()
     lines = snippet.splitlines()
-    assert lines.count(next(line for line in lines if line.startswith(CONSTRUCTION))) == 1
-    with LiveServer(service, None) as live:
-        remote = "\n".join(
-            f'from scenarios.app.client import Client; situation = Client("{live.url}")'
-            if line.startswith(CONSTRUCTION) else line for line in lines)
-        printed, exported = _run(remote, tmp_path / "remote")
+    assert len([line for line in lines if line.startswith(CONSTRUCTION)]) == 1
+    remote = "\n".join(
+        f'from scenarios.app.client import Client; situation = Client("{live.url}", '
+        f'token="{TOKEN}")' if line.startswith(CONSTRUCTION) else line for line in lines)
+    printed, exported = _run(remote, tmp_path / "remote")
     expected_printed, expected_exported = _run(snippet, tmp_path / "in_process")
     assert "BROWN_BOOK" in printed and "BeliefRecord(" in printed
     assert printed == expected_printed

@@ -99,29 +99,31 @@ def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
             process.wait()
 
 
-def test_the_kb_lives_in_a_sparql_server(flat_scenario, sparql_url):
-    from conftest import LiveServer
+@pytest.fixture
+def service(request, flat_scenario):
+    """Served from a SPARQL server for the test that asks for ``sparql_url`` (the ``live``
+    server of conftest serves this one)."""
+    url = request.getfixturevalue("sparql_url")
+    situation, journal, replay = open_world(flat_scenario, KBConfig(store="sparql", url=url))
+    assert journal is None and replay == []  # no journal: the store is the server's
+    served = Service(situation)
+    yield served
+    served.close()
+    situation.kb.close()
 
-    situation, journal, replay = open_world(flat_scenario, KBConfig(store="sparql",
-                                                                    url=sparql_url))
-    assert journal is None and replay == []
-    service = Service(situation)
+
+def test_the_kb_lives_in_a_sparql_server(flat_scenario, sparql_url, live):
+    from kb import KnowledgeBase
+
+    Client(live.url, token="s3cret").perceive(
+        objects=[{"id": "BROWN_BOOK", "position": [11.3, 3.5, 0.55]}])
+    # another process reading the SPARQL server sees what the post changed
+    other = KnowledgeBase(flat_scenario.domain, KBConfig(store="sparql", url=sparql_url))
     try:
-        with LiveServer(service, None) as live:
-            Client(live.url).perceive(
-                objects=[{"id": "BROWN_BOOK", "position": [11.3, 3.5, 0.55]}])
-        from kb import KnowledgeBase
-
-        # another process reading the SPARQL server sees what the post changed
-        other = KnowledgeBase(flat_scenario.domain, KBConfig(store="sparql", url=sparql_url))
-        try:
-            assert ("isOn", "BEDSIDE_TABLE") in other.facts_about(None, "BROWN_BOOK")
-            assert [d.as_dict() for d in other.divergences()] == service.divergence()
-        finally:
-            other.close()
+        assert ("isOn", "BEDSIDE_TABLE") in other.facts_about(None, "BROWN_BOOK")
+        assert [d.as_dict() for d in other.divergences()] == live.service.divergence()
     finally:
-        service.close()
-        situation.kb.close()
+        other.close()
 
 
 def test_a_restart_replays_the_journal_in_process(flat_scenario, tmp_path):
