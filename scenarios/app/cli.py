@@ -352,20 +352,30 @@ def cmd_serve(args: argparse.Namespace) -> int:
                          if args.trial else "--log DIR logs trials: give --trial too")
     files = _policy_files(args.policy_file or [], trial=args.trial)
     scenario = load_scenario(args.scenario)
-    from scenarios.app.serve.run import serve
-    from scenarios.world.situation import Situation
+    from scenarios.app.serve.run import is_restart, open_world, serve
 
     trial = None
     if args.trial:
+        if args.kb is not None:
+            raise BahisError("--trial with --kb: a trial resets the world before each task, "
+                             "so a trial server keeps no world to restore; its record is the "
+                             "--log DIR")
         from scenarios.app.serve.trials import TrialConfig
 
         trial = TrialConfig(Path(args.log), seed=args.seed)
-    situation = Situation(scenario)
-    if not args.no_events:
-        situation.play()
+    # a store a server journaled is restored from its journal; any other must be empty
+    config = _kb_config(args)
+    if not is_restart(config):
+        config = _new_store(scenario, args)
+    situation, journal, replay = open_world(scenario, config, play_events=not args.no_events,
+                                            out=sys.stderr)
     single = args.policy_file[0] if args.policy_file and not args.trial else None
-    return serve(situation, host=args.host, port=args.port, token=args.token,
-                 policy_file=single, out=sys.stderr, trial=trial, policy_files=files)
+    try:
+        return serve(situation, host=args.host, port=args.port, token=args.token,
+                     policy_file=single, out=sys.stderr, journal=journal, replay=replay,
+                     trial=trial, policy_files=files)
+    finally:
+        situation.kb.close()
 
 
 def _policy_files(paths: Sequence[str], trial: bool) -> dict[str, str]:
@@ -612,7 +622,8 @@ def _parser() -> argparse.ArgumentParser:
                       "(default en-us)")
 
     serve = command("serve", cmd_serve, "serve the world, the knowledge base and dialogue "
-                    "sessions over HTTP, with a live page", json_flag=False)
+                    "sessions over HTTP, with a live page (--kb DIR: kept on disk, restored "
+                    "at a restart)", json_flag=False, store=True)
     serve.add_argument("--host", default="127.0.0.1",
                        help="the address to bind (default 127.0.0.1: this machine only)")
     serve.add_argument("--port", type=_port, default=8000, help="the port (default 8000)")
