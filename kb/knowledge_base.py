@@ -46,7 +46,6 @@ from kb.queries import (
     USER_PREFIXES,
     declared_classes,
     dynamic_graphs,
-    graph_facts,
     inference_marks,
     known_subjects,
     static_terms,
@@ -957,30 +956,33 @@ class KnowledgeBase:
         """Every dynamic fact of one agent's graph, or of every agent (robot first).
 
         Only the domain's relations are reported (not the implied super-properties the KB
-        also stores, unless the domain lists them). Facts are sorted.
+        also stores, unless the domain lists them). Facts are sorted. Read from the write-side
+        mirror, which holds exactly what the store's dynamic graphs hold (every write goes
+        through it, and it is rebuilt whenever the store may have changed otherwise): no
+        query.
         """
         with self._lock:
             views = self._views(agent)
-            by_graph = {str(graph): entry.name for entry, graph in views}
             result: dict[str, list[Fact]] = {entry.name: [] for entry, _ in views}
-            if not views:
-                return result
-            predicates = [r.iri for r in self._domain.relations.values()]
-            rows = bound(self._backend.select(graph_facts([g for _, g in views], predicates)))
-            for g, s, p, o in rows:
-                result[by_graph[g]].append(
-                    Fact(self._names.name_of(s), self._relation_name(p), self._names.name_of(o))
-                )
+            name_of, relations = self._names.name_of, self._relation_by_iri
+            for entry, graph in views:
+                found = result[entry.name]
+                for subject, pairs in self._mirror.subjects(graph).items():
+                    name = name_of(str(subject))
+                    found += [Fact(name, relations[p].name, name_of(str(o)))
+                              for p, o in map(_as_strings, pairs) if p in relations]
         return {name: sorted(facts) for name, facts in result.items()}
 
     def facts_about(self, agent: str | None, subject: str) -> list[tuple[str, str]]:
-        """``[(relation, object)]`` that ``agent`` (None: the robot) holds about ``subject``."""
+        """``[(relation, object)]`` that ``agent`` (None: the robot) holds about ``subject``
+        (from the write-side mirror, like `facts`: no query)."""
         with self._lock:
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
-            predicates = [r.iri for r in self._domain.relations.values()]
-            rows = bound(self._backend.select(subject_facts(graph, entry.iri, predicates)))
-            return sorted((self._relation_name(p), self._names.name_of(o)) for p, o in rows)
+            name_of, relations = self._names.name_of, self._relation_by_iri
+            return sorted((relations[p].name, name_of(o))
+                          for p, o in map(_as_strings, self._mirror.pairs(graph, entry.iri))
+                          if p in relations)
 
     def values(self, agent: str | None, subject: str, relation: str) -> list[str]:
         """Sorted objects of ``subject``'s ``relation`` in that agent's view."""
@@ -1358,3 +1360,8 @@ def _row_key(row: DivergenceRow) -> tuple[str, ...]:
 def _as_dict(row: DivergenceRow) -> dict[str, str | None]:
     keys = ("agent", "subject", "property", "robot_value", "agent_value")
     return dict(zip(keys, row, strict=True))
+
+
+def _as_strings(pair: Pair) -> tuple[str, str]:
+    """A mirrored (predicate, object) pair as the strings a query row holds."""
+    return str(pair[0]), str(pair[1])

@@ -59,6 +59,12 @@ class GeometryConfig:
         cold_rebuild_fraction: bodies that moved since the ray scene was built go into a small
             scene of their own; when it holds more than this fraction of the big one's
             triangles, everything is rebuilt (a speed knob: results do not depend on it).
+        transition_memo_mb: the memory (roughly, in MiB) each part of the reasoner (the sight,
+            the true facts, every believed world's facts) may use to remember the refreshes it
+            computed, so that a refresh from a state it was in before, with the same poses, is
+            restored instead of computed (a simulation replays the same commands from the same
+            world: `reasoner.memo`); 0 remembers nothing (a speed knob: results do not depend
+            on it).
     """
 
     on_tolerance_m: float = 0.05
@@ -84,6 +90,7 @@ class GeometryConfig:
     agent_room_facts: bool = True
     ray_backend: RayBackend = "auto"
     cold_rebuild_fraction: float = 0.1
+    transition_memo_mb: float = 8.0
 
     def __post_init__(self) -> None:
         if self.ray_backend not in _BACKENDS:
@@ -111,6 +118,10 @@ class GeometryConfig:
         if not 0 < self.sample_shrink <= 1:
             raise ReasonerError(
                 f"GeometryConfig.sample_shrink: expected in (0, 1], got {self.sample_shrink}"
+            )
+        if not self.transition_memo_mb >= 0:
+            raise ReasonerError(
+                f"GeometryConfig.transition_memo_mb: expected >= 0, got {self.transition_memo_mb}"
             )
         if self.samples_per_object < 1:
             raise ReasonerError(

@@ -15,6 +15,7 @@ import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.layout import Layout
+from reasoner.memo import Transition, TransitionMemo, array_key, next_lineage
 from reasoner.relations import (
     Arrangement,
     Placement,
@@ -25,7 +26,17 @@ from reasoner.relations import (
     pick_support,
     support_pairs,
 )
-from reasoner.restorable import ARRAY, CONSTANT, KEEP, LIST, SET_MAP, restorable, saved_as
+from reasoner.restorable import (
+    ARRAY,
+    CONSTANT,
+    KEEP,
+    LIST,
+    SET_MAP,
+    restorable,
+    restore_state,
+    save_state,
+    saved_as,
+)
 
 RelationPair = tuple[str, str]
 """What a subject is related to: a (relation, object) pair, e.g. ("isOn", "KITCHEN_TABLE"); the
@@ -42,7 +53,9 @@ class FactModel:
         config: the thresholds.
 
     The incremental refresh depends on the current support, container, room and neighbour
-    sets as much as on the poses, so all of them are saved with the facts.
+    sets as much as on the poses, so all of them are saved with the facts. A refresh from the
+    same state with the same poses is computed once (`reasoner.memo`): ``lineage`` names the
+    state, ``memo`` keeps what each refresh left.
     """
 
     layout: Layout = saved_as(CONSTANT)
@@ -53,6 +66,8 @@ class FactModel:
     next_to: dict[int, set[int]] = saved_as(SET_MAP)  # only bodies that have neighbours
     facts: list[tuple[RelationPair, ...]] = saved_as(LIST)
     started: bool = saved_as(KEEP)
+    lineage: int = saved_as(KEEP)  # names this state (`reasoner.memo`)
+    memo: TransitionMemo = saved_as(CONSTANT)  # remembered refreshes, kept across restores
 
     def __init__(self, layout: Layout, config: GeometryConfig) -> None:
         self.layout = layout
@@ -64,20 +79,42 @@ class FactModel:
         self.next_to = {}
         self.facts = [()] * n
         self.started = False
+        self.lineage = next_lineage()
+        self.memo = TransitionMemo(int(config.transition_memo_mb * 2**20))
 
     def refresh(self, pose: np.ndarray, present: np.ndarray,
                 changed: Iterable[int] | None = None) -> set[int]:
         """Recompute after the bodies in ``changed`` moved, appeared or disappeared (None: all).
 
+        The same refresh of the same state (same lineage, poses and presence bit for bit) is
+        not computed again: the state it left is restored from the memo.
+
         Returns:
             The indices of the subjects whose facts changed.
         """
+        moved = None if changed is None else tuple(sorted(set(changed)))
+        if not self.memo.enabled:
+            self.lineage = next_lineage()
+            return self._refresh(pose, present, moved)
+        key = ("refresh", self.lineage, array_key(pose), array_key(present), moved)
+        found = self.memo.get(key)
+        if found is not None:
+            restore_state(self, found.state)
+            return set(found.result)
+        result = self._refresh(pose, present, moved)
+        self.lineage = next_lineage()
+        self.memo.put(key, Transition(save_state(self), frozenset(result)),
+                      (key[2][2], key[3][2]))
+        return result
+
+    def _refresh(self, pose: np.ndarray, present: np.ndarray,
+                 changed: tuple[int, ...] | None) -> set[int]:
         layout = self.layout
         if changed is None or not self.started:
             affected = np.arange(len(layout))
             self.started = True
         else:
-            moved = np.array(sorted(set(changed)), dtype=int)
+            moved = np.array(changed, dtype=int)
             if len(moved) == 0:
                 return set()
             affected = self._affected(pose, present, moved)

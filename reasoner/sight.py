@@ -6,7 +6,9 @@ body and the FCL reach model. Callers report what changed (`body_changed`, `view
 turned; for the others, when bodies moved or a container opened, only the targets whose line of
 sight passes near a changed body (its bounding sphere, before or after the change) or whose
 hiding in a closed container changed; nothing when nothing changed. The extra targets of a
-refresh (the places humans believe objects to be) go into the same ray batch.
+refresh (the places humans believe objects to be) go into the same ray batch. A refresh from a
+state it was in before, with the same scene, viewers and extra targets, is not cast again: the
+state it left and what it returned are restored (`reasoner.memo`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from reasoner.config import GeometryConfig
 from reasoner.facts import FactModel
 from reasoner.geometry import box_centres, sample_points, unit_samples
 from reasoner.layout import Layout
+from reasoner.memo import Transition, TransitionMemo, array_key, floats, next_lineage
 from reasoner.raycast import RayCaster
 from reasoner.reach import ReachModel
 from reasoner.restorable import (
@@ -30,7 +33,10 @@ from reasoner.restorable import (
     KEEP,
     SET,
     STATE,
+    frozen_copy,
     restorable,
+    restore_state,
+    save_state,
     saved_as,
 )
 from reasoner.scene import SceneGeometry
@@ -77,6 +83,8 @@ class Sight:
     _scene_changed: bool = saved_as(KEEP)
     _view_dirty: set[str] = saved_as(SET)
     _all_dirty: bool = saved_as(KEEP)
+    lineage: int = saved_as(KEEP)  # names this state (`reasoner.memo`)
+    memo: TransitionMemo = saved_as(CONSTANT)  # remembered refreshes, kept across restores
 
     def __init__(self, geometry: SceneGeometry, reach: ReachModel, layout: Layout,
                  pose: np.ndarray, config: GeometryConfig) -> None:
@@ -102,6 +110,8 @@ class Sight:
         self._scene_changed = True
         self._view_dirty = set()
         self._all_dirty = True
+        self.lineage = next_lineage()
+        self.memo = TransitionMemo(int(config.transition_memo_mb * 2**20))
 
     @property
     def backend(self) -> str:
@@ -114,6 +124,8 @@ class Sight:
         self.caster.set_backend(self.config)
         self._hot.clear()
         self._hot_dirty = False
+        self.lineage = next_lineage()  # other soups: nothing remembered applies
+        self.memo.clear()
         return self.caster.backend
 
     def body_changed(self, i: int) -> None:
@@ -123,16 +135,47 @@ class Sight:
         self._stale_samples.add(i)
         self._changed.add(i)
         self._scene_changed = True
+        self.lineage = self.memo.lineage_after(self.lineage, ("body", i))
 
     def viewer_changed(self, name: str) -> None:
         """Agent ``name`` moved or turned her head."""
         self._view_dirty.add(name)
+        self.lineage = self.memo.lineage_after(self.lineage, ("viewer", name))
 
     def refresh(self, pose: np.ndarray, open_: np.ndarray, truth: FactModel,
                 agents: Mapping[str, AgentState],
                 extra: Sequence[tuple[str, Targets]] = ()) -> list[np.ndarray]:
         """Bring ``visible`` and ``reachable`` up to date; cast ``extra`` (viewer, targets) in
-        the same batch and return what each of them sees. ``truth`` must be current."""
+        the same batch and return what each of them sees. ``truth`` must be current.
+
+        What it reads besides its own state is in the memo's key: the poses, the lids, the
+        true facts' lineage, every agent's stance and the extra targets, bit for bit; the
+        reach model follows the poses and the agents, and the soups are part of the state."""
+        if not self.memo.enabled:
+            self.lineage = next_lineage()
+            return self._refresh(pose, open_, truth, agents, extra)
+        key = ("refresh", self.lineage, truth.lineage, array_key(pose), array_key(open_),
+               tuple((name, array_key(a.xy), floats(a.yaw, a.pitch, a.head, a.fov_deg,
+                                                    a.view_range, a.reach))
+                     for name, a in agents.items()),
+               tuple((name, array_key(t.pose), array_key(t.half), array_key(t.body))
+                     for name, t in extra))
+        found = self.memo.get(key)
+        if found is not None:
+            restore_state(self, found.state)
+            self.caster.rays_cast += found.counters[0]
+            return [seen.copy() for seen in found.result]
+        rays = self.caster.rays_cast
+        seen = self._refresh(pose, open_, truth, agents, extra)
+        self.lineage = next_lineage()
+        self.memo.put(key, Transition(save_state(self), tuple(frozen_copy(s) for s in seen),
+                                      (self.caster.rays_cast - rays,)),
+                      (key[3][2], key[4][2]))
+        return seen
+
+    def _refresh(self, pose: np.ndarray, open_: np.ndarray, truth: FactModel,
+                 agents: Mapping[str, AgentState], extra: Sequence[tuple[str, Targets]]
+                 ) -> list[np.ndarray]:
         self._refresh_soups(pose, open_)
         if self._stale_samples:
             stale = np.array(sorted(self._stale_samples), dtype=int)

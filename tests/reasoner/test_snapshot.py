@@ -221,8 +221,10 @@ def _attributes(value: object, shared: str) -> dict[str, object]:
 
 SHARED_TYPES = {"Layout", "SceneGeometry", "_Soup", "_HotSoup", "TriangleSoup", "SceneSpec"}
 """Constants and built ray scenes: the same objects before and after a restore."""
-COUNTERS = {"rays_cast", "cold_builds", "fcl_calls", "_indexed"}
-"""Counters of work done, and the hot soup's lazily built index (a cache: the same hits)."""
+COUNTERS = {"rays_cast", "cold_builds", "fcl_calls", "_indexed", "memo", "lineage"}
+"""Counters of work done, the hot soup's lazily built index (a cache: the same hits), and the
+remembered transitions with the lineage that names a state to them (`reasoner.memo`: a cache and
+a name, not content; tests/reasoner/test_memo.py checks them)."""
 
 
 @pytest.fixture(params=sorted(CONFIGS))
