@@ -11,7 +11,7 @@ from reasoner_world import build
 from test_snapshot import CONFIGS, RecordingKB, setup, spec
 
 from reasoner import GeometryConfig
-from reasoner.memo import TransitionMemo, Transition
+from reasoner.memo import Transition, TransitionMemo
 
 
 def _open_box(r, kb):
@@ -54,9 +54,10 @@ SCRIPTS = {
     "alice": [_alice_to_kitchen], "there-and-back": [_alice_there_and_back],
     "beliefs": [_beliefs], "swap": [_swap], "hide": [_hide_book],
     "hide+open": [_hide_book, _open_box], "beliefs+bring": [_beliefs, _bring_book],
+    "nothing": [],
 }
-ORDER = ["bring", "open", "bring", "open+bring", "alice", "there-and-back", "beliefs", "open",
-         "swap", "hide", "hide+open", "beliefs", "alice", "beliefs+bring", "bring", "hide",
+ORDER = ["nothing", "bring", "open", "bring", "open+bring", "alice", "there-and-back", "beliefs",
+         "open", "swap", "hide", "hide+open", "beliefs", "alice", "beliefs+bring", "bring", "hide",
          "there-and-back", "open+bring", "swap", "hide+open"]
 
 
