@@ -151,10 +151,27 @@ OxTerm = ox.NamedNode | ox.BlankNode | ox.Literal
 """An Oxigraph term a quad's object may be."""
 
 
+_NAMED: dict[str, ox.NamedNode] = {}
+_NAMED_MAX = 50_000
+
+
+def _named(iri: str) -> ox.NamedNode:
+    """The Oxigraph IRI of a string, made once: a write converts the same few hundred names
+    of a world over and over, and a lookup costs less than building the term. (The terms are
+    immutable values; the table is emptied when it grows past `_NAMED_MAX`, since provenance
+    records and digests bring new IRIs all the time.)"""
+    node = _NAMED.get(iri)
+    if node is None:
+        if len(_NAMED) >= _NAMED_MAX:
+            _NAMED.clear()
+        node = _NAMED[iri] = ox.NamedNode(iri)
+    return node
+
+
 def to_ox(term: Node) -> OxTerm:
     """The Oxigraph term of an rdflib one."""
     if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
+        return _named(str(term))
     if isinstance(term, Literal):
         if term.language:
             return ox.Literal(str(term), language=term.language)
@@ -172,7 +189,7 @@ def ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
 
 def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
     if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
+        return _named(str(term))
     if isinstance(term, BNode):
         return ox.BlankNode(str(term))
     raise KnowledgeBaseError(f"a subject or graph must be an IRI or a blank node, got {term!r}")
@@ -180,7 +197,7 @@ def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
 
 def _ox_iri(term: Node) -> ox.NamedNode:
     if isinstance(term, URIRef):
-        return ox.NamedNode(str(term))
+        return _named(str(term))
     raise KnowledgeBaseError(f"a predicate must be an IRI, got {term!r}")
 
 

@@ -385,6 +385,11 @@ class KnowledgeBase:
         finally:
             self._lock.release()
 
+    def _require_open(self) -> None:
+        """A closed knowledge base answers nothing, not even what its mirror still holds."""
+        if isinstance(self._backend, ClosedBackend):
+            raise KnowledgeBaseError(f"the knowledge base ({self._backend.name} store) is closed")
+
     def __enter__(self) -> KnowledgeBase:
         return self
 
@@ -962,6 +967,7 @@ class KnowledgeBase:
         query.
         """
         with self._lock:
+            self._require_open()
             views = self._views(agent)
             result: dict[str, list[Fact]] = {entry.name: [] for entry, _ in views}
             name_of, relations = self._names.name_of, self._relation_by_iri
@@ -977,6 +983,7 @@ class KnowledgeBase:
         """``[(relation, object)]`` that ``agent`` (None: the robot) holds about ``subject``
         (from the write-side mirror, like `facts`: no query)."""
         with self._lock:
+            self._require_open()
             _, graph = self._view(agent)
             entry = self._names.resolve(subject, "subject")
             name_of, relations = self._names.name_of, self._relation_by_iri

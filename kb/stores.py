@@ -321,6 +321,15 @@ class OxigraphBackend:
         if not removed:
             if added:
                 self._store.extend(added)  # one transaction
+        elif not self._on_disk:
+            # In memory no crash can leave half a change, and the lock keeps readers out until
+            # both steps are done: removing quad by quad costs half of writing and parsing a
+            # SPARQL update.
+            remove_one = self._store.remove
+            for quad in removed:
+                remove_one(quad)
+            if added:
+                self._store.extend(added)
         else:
             # One SPARQL update is one transaction: on disk, a crash never leaves half a change.
             text = "DELETE DATA { " + " ".join(quad_text(q) for q in removed) + " }"
