@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
 import threading
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -34,6 +33,7 @@ from his import DialogueConfig, DialogueManager, NBest, SystemTurn
 from kb.rules.subscriptions import Event as KBEvent
 from ontology.errors import BahisError, UnknownNameError
 from scenarios.app.serve import plan
+from scenarios.app.serve.inputs import RequestError, read_field, read_object, read_vector
 from scenarios.app.serve.journal import Journal
 from scenarios.world.situation import Situation
 
@@ -49,14 +49,6 @@ EXPORT_FORMATS = {"trig": "application/trig", "nquads": "application/n-quads"}
 T = TypeVar("T")
 TurnObserver = Callable[["Session", SystemTurn], None]
 """Called with a session and the robot's answer, before an executed command is carried out."""
-
-
-class RequestError(BahisError, ValueError):
-    """A request the service refuses; ``status`` is the HTTP status (400, 401, 403, 404...)."""
-
-    def __init__(self, message: str, status: int = 400) -> None:
-        super().__init__(message)
-        self.status = status
 
 
 @dataclass(frozen=True)
@@ -120,41 +112,6 @@ class Net:
 
     def __bool__(self) -> bool:
         return bool(self.added or self.removed)
-
-
-# ---------------------------------------------------------------------- reading inputs
-def _field(document: Mapping[str, Any], key: str, where: str, kind: type | tuple[type, ...],
-           what: str, required: bool = True) -> Any:
-    value = document.get(key)
-    if value is None:
-        if required:
-            raise RequestError(f"{where}.{key}: missing (expected {what})")
-        return None
-    if isinstance(value, bool) or not isinstance(value, kind):
-        raise RequestError(f"{where}.{key}: expected {what}, got {json.dumps(value)[:60]}")
-    return value
-
-
-def _vector(document: Mapping[str, Any], key: str, where: str, size: int,
-            required: bool = True) -> tuple[float, ...] | None:
-    value = _field(document, key, where, list, f"a list of {size} numbers", required)
-    if value is None:
-        return None
-    if len(value) != size or not all(isinstance(v, int | float) and not isinstance(v, bool)
-                                     and math.isfinite(v) for v in value):
-        raise RequestError(f"{where}.{key}: expected a list of {size} finite numbers, got "
-                           f"{json.dumps(value)[:60]}")
-    return tuple(float(v) for v in value)
-
-
-def _mapping(document: Any, where: str, keys: tuple[str, ...]) -> Mapping[str, Any]:
-    if not isinstance(document, dict):
-        raise RequestError(f"{where}: expected a JSON object, got {json.dumps(document)[:60]}")
-    unknown = sorted(set(document) - set(keys))
-    if unknown:
-        raise RequestError(f"{where}.{unknown[0]}: unknown field (expected one of "
-                           f"{', '.join(keys)})")
-    return document
 
 
 class Service:
@@ -372,29 +329,29 @@ class Service:
     # ------------------------------------------------------------------ writes
     def perceive(self, document: Any) -> dict[str, Any]:
         """``POST /api/perception``: new true poses, then one reasoner update."""
-        body = _mapping(document, "perception", ("objects", "agents"))
-        objects = _field(body, "objects", "perception", list, "a list of objects", False) or []
-        agents = _field(body, "agents", "perception", list, "a list of agents", False) or []
+        body = read_object(document, "perception", ("objects", "agents"))
+        objects = read_field(body, "objects", "perception", list, "a list of objects", False) or []
+        agents = read_field(body, "agents", "perception", list, "a list of agents", False) or []
         situation = self.situation
         known = [o.id for o in situation.scenario.objects]
         moves: list[tuple[str, tuple[float, ...], float | None]] = []
         for i, entry in enumerate(objects):
             where = f"perception.objects[{i}]"
-            item = _mapping(entry, where, ("id", "position", "yaw_deg"))
-            name = _field(item, "id", where, str, "an object id")
+            item = read_object(entry, where, ("id", "position", "yaw_deg"))
+            name = read_field(item, "id", where, str, "an object id")
             if name not in known:
                 raise UnknownNameError("object", name, known)
-            position = _vector(item, "position", where, 3)
-            yaw = _field(item, "yaw_deg", where, (int, float), "a number", False)
+            position = read_vector(item, "position", where, 3)
+            yaw = read_field(item, "yaw_deg", where, (int, float), "a number", False)
             moves.append((name, position or (), None if yaw is None else float(yaw)))
         walks: list[tuple[str, tuple[float, ...], float | None, float | None]] = []
         for i, entry in enumerate(agents):
             where = f"perception.agents[{i}]"
-            item = _mapping(entry, where, ("id", "position", "yaw_deg", "head_height"))
-            name = str(self._agent(_field(item, "id", where, str, "an agent id")))
-            position = _vector(item, "position", where, 2)
-            yaw = _field(item, "yaw_deg", where, (int, float), "a number", False)
-            head = _field(item, "head_height", where, (int, float), "a number", False)
+            item = read_object(entry, where, ("id", "position", "yaw_deg", "head_height"))
+            name = str(self._agent(read_field(item, "id", where, str, "an agent id")))
+            position = read_vector(item, "position", where, 2)
+            yaw = read_field(item, "yaw_deg", where, (int, float), "a number", False)
+            head = read_field(item, "head_height", where, (int, float), "a number", False)
             if head is not None and not 0 < head < 3:
                 raise RequestError(f"{where}.head_height: expected metres in (0, 3), got {head}")
             walks.append((name, position or (), None if yaw is None else float(yaw),
@@ -453,7 +410,7 @@ class Service:
 
     def play(self, document: Any = None) -> dict[str, Any]:
         """``POST /api/play``: the rest of the scenario's event script (none once played)."""
-        _mapping({} if document is None else document, "play", ())
+        read_object({} if document is None else document, "play", ())
         with self.lock:
             reports = self.situation.play()
             changed = self._flush(world_changed=bool(reports))
@@ -491,9 +448,9 @@ class Service:
     # ------------------------------------------------------------------ dialogues
     def open_dialogue(self, document: Any) -> dict[str, Any]:
         """``POST /api/dialogues``: a new session, answered with the greeting."""
-        body = _mapping(document, "dialogue", ("user", "policy"))
-        user = _field(body, "user", "dialogue", str, "a human's id", False)
-        policy = _field(body, "policy", "dialogue", str, "a policy name", False) or "ba-hdc"
+        body = read_object(document, "dialogue", ("user", "policy"))
+        user = read_field(body, "user", "dialogue", str, "a human's id", False)
+        policy = read_field(body, "policy", "dialogue", str, "a policy name", False) or "ba-hdc"
         if policy not in POLICIES:
             from ontology.errors import did_you_mean
 
@@ -586,9 +543,9 @@ class Service:
         """``POST /api/dialogues/{id}/turns``: the user's turn, answered with the robot's; an
         executed command is run in the world (and the observers' beliefs follow).
         ``observe(session, answer)`` sees the answer before the command is carried out."""
-        body = _mapping(document, "turn", ("text", "gesture"))
-        text = _field(body, "text", "turn", str, "the user's words")
-        gesture = _field(body, "gesture", "turn", str, "an individual's id or null", False)
+        body = read_object(document, "turn", ("text", "gesture"))
+        text = read_field(body, "text", "turn", str, "the user's words")
+        gesture = read_field(body, "gesture", "turn", str, "an individual's id or null", False)
         with self.lock:
             session = self.live_session(sid)
             self.check_gesture(gesture)

@@ -42,7 +42,8 @@ from his import DialogueConfig, DialogueManager, SystemTurn
 from his.generator import GenerationContext, Generator
 from his.policy import Policy, make_policy
 from ontology.errors import BahisError
-from scenarios.app.serve.service import RequestError, Service, Session, _field, _mapping
+from scenarios.app.serve.inputs import RequestError, read_field, read_object
+from scenarios.app.serve.service import Service, Session
 from scenarios.app.trial_logs import LOG_NAME, append_record, logged_seeds
 from scenarios.experiment.evaluation import CONFIGS, POLICY_NAMES
 from scenarios.simulation.bounds import begin_dialogue
@@ -202,8 +203,8 @@ class Trials:
     def start(self, document: Any) -> dict[str, Any]:
         """``POST /api/trials``: the next trial of the schedule: the world reset, the task
         drawn and set up, the dialogue opened (answered with the card and the greeting)."""
-        body = _mapping(document, "trial", ("participant",))
-        participant = _field(body, "participant", "trial", str, "a participant id", False)
+        body = read_object(document, "trial", ("participant",))
+        participant = read_field(body, "participant", "trial", str, "a participant id", False)
         service = self.service
         with service.lock:
             if self.current is not None:
@@ -259,7 +260,7 @@ class Trials:
     def answer(self, tid: str, document: Any) -> dict[str, Any]:
         """``POST /api/trials/{id}/answer``: her answer to the end question
         (``{"completed": true}``); a dialogue still under way ends as given up. Logs the trial."""
-        body = _mapping(document, "answer", ("completed",))
+        body = read_object(document, "answer", ("completed",))
         completed = body.get("completed")
         if not isinstance(completed, bool):
             raise RequestError("answer.completed: expected true or false, got "

@@ -5,21 +5,6 @@
 const SVG = "http://www.w3.org/2000/svg";
 const state = { world: null, human: null, beliefs: [], divergences: [], dialogue: null,
                 pointing: null, bounds: null, pending: null, rendered: 0 };
-const $ = (id) => document.getElementById(id);
-const params = new URLSearchParams(location.search);
-
-function token() { return $("token").value || params.get("token") || ""; }
-
-async function api(path, body) {
-  const options = body === undefined ? {} : {
-    method: "POST", body: JSON.stringify(body),
-    headers: { "Content-Type": "application/json",
-               ...(token() ? { Authorization: "Bearer " + token() } : {}) } };
-  const response = await fetch(path, options);
-  const data = await response.json();
-  if (!response.ok) throw new Error(data.error || response.statusText);
-  return data;
-}
 
 function el(name, attributes, parent) {
   const node = document.createElementNS(SVG, name);

@@ -2,22 +2,7 @@
 // The configuration the participant talks to is never sent to this page. No build step.
 "use strict";
 
-const $ = (id) => document.getElementById(id);
-const params = new URLSearchParams(location.search);
 const trial = { id: null, user: null };
-
-function token() { return $("token").value || params.get("token") || ""; }
-
-async function api(path, body) {
-  const options = body === undefined ? {} : {
-    method: "POST", body: JSON.stringify(body),
-    headers: { "Content-Type": "application/json",
-               ...(token() ? { Authorization: "Bearer " + token() } : {}) } };
-  const response = await fetch(path, options);
-  const data = await response.json();
-  if (!response.ok) throw new Error(data.error || response.statusText);
-  return data;
-}
 
 function phase(name) {
   // start -> dialogue -> question -> logged -> (next) dialogue ...
