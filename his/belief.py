@@ -50,6 +50,7 @@ from __future__ import annotations
 import enum
 import heapq
 import itertools
+import operator
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from typing import NamedTuple
@@ -70,6 +71,10 @@ class _Unseen(enum.Enum):
 
 
 _UNSEEN = _Unseen.UNSEEN
+
+_BELIEF = operator.itemgetter(1)
+"""The belief of a ``(key, belief)`` item: without ties, sorting by it alone (descending)
+gives the order of the full key, without building a key per item."""
 
 Key = tuple[int, int, int]
 """A hypothesis: its partition, its last user act, its history, each as an index into the
@@ -490,10 +495,11 @@ class BeliefState:
 
     def _ranked(self) -> list[tuple[Key, float]]:
         """The hypotheses best first: by belief, then partition key, then user act."""
+        items = list(self._hyps.items())
+        if len(set(map(_BELIEF, items))) == len(items):  # no tie: the beliefs alone order them
+            return sorted(items, key=_BELIEF, reverse=True)
         parts = self._parts
-        return sorted(
-            self._hyps.items(), key=lambda kv: (-kv[1], SortKey(parts[kv[0][0]]), kv[0][1])
-        )
+        return sorted(items, key=lambda kv: (-kv[1], SortKey(parts[kv[0][0]]), kv[0][1]))
 
     def hypotheses(self) -> list[tuple[Partition, DialogueAct | None, History, float]]:
         """Every hypothesis with its belief, best first (deterministic order)."""
@@ -507,7 +513,11 @@ class BeliefState:
             for (p, _, _), b in self._hyps.items():
                 mass[p] += b
             parts = self._parts
-            ranked = sorted(mass.items(), key=lambda kv: (-kv[1], SortKey(parts[kv[0]])))
+            items = list(mass.items())
+            if len(set(map(_BELIEF, items))) == len(items):  # no tie
+                ranked = sorted(items, key=_BELIEF, reverse=True)
+            else:
+                ranked = sorted(items, key=lambda kv: (-kv[1], SortKey(parts[kv[0]])))
             self._ranking = [(parts[p], b) for p, b in ranked]
         return self._ranking
 
@@ -633,18 +643,18 @@ class BeliefState:
                 weight[(slot, value)] = weight.get((slot, value), 0.0) + confidence
         return sorted(weight, key=lambda k: (-weight[k], k))
 
-    def _child(self, p: int, splits: tuple[Split, Split]) -> int:
+    def _child(self, p: int, splits: tuple[Split, Split], known: dict[int, int]) -> int:
         """The index of a partition's child ``slot=value`` (``slot!=value`` is the next
-        index), or -1 when the partition decides the item.
+        index), or -1 when the partition decides the item; ``known`` is the item's registry
+        of children (`_children`).
 
         A partition split on an item twice (in two turns, or after a merge) gets the same
         two children back, so the partitions of a dialogue stay the nodes of one tree: its
-        children are registered once per item (`_children`).
+        children are registered once per item.
         """
-        split = splits[0]
-        known = self._children.setdefault((split.slot, split.value), {})
         found = known.get(p)
         if found is None:
+            split = splits[0]
             children = self._parts[p].split(split.slot, split.value, splits)
             if children is None:
                 found = -1
@@ -655,37 +665,39 @@ class BeliefState:
             known[p] = found
         return found
 
-    def _halves(
-        self, p: int, slot: str, splits: tuple[Split, Split]
-    ) -> tuple[int, int, float, float] | None:
-        """A partition's children on an item and the shares of its belief each gets (their
-        prior masses, `GoalPrior.split_ratio`); None when the partition decides the item."""
-        yes = self._child(p, splits)
-        if yes < 0:
-            return None
-        no = yes + 1
-        r = self.prior.split_ratio(self._parts[yes], self._parts[no], slot)
-        return yes, no, r, 1.0 - r
-
     def _split_all(self, slot: str, value: str) -> None:
         """Splits every partition that leaves ``slot=value`` open: each hypothesis's belief
-        goes to its partition's two children by their shares (splitting adds no information).
+        goes to its partition's two children by their shares, their prior masses
+        (`GoalPrior.split_ratio`; splitting adds no information).
 
-        The children and their priors are cached (`_child`, `GoalPrior`), so a partition's
-        split is not memoised per turn on top: measured on the simulated turns of
-        benchmarks/bench_dialogue.py, that saved nothing (within 2%, noise).
+        The children and the shares of a partition are worked out once per call (a
+        partition has several hypotheses), the children once per dialogue (`_child`).
         """
         splits = (Split(slot, value, True), Split(slot, value, False))
+        known = self._children.setdefault((slot, value), {})
+        parts, ratio, child = self._parts, self.prior.split_ratio, self._child
+        halves: dict[int, tuple[int, float, float] | None] = {}
         hyps: dict[Key, float] = {}
+        get = hyps.get
         for key, b in self._hyps.items():
             p, u, d = key
-            split = self._halves(p, slot, splits)
+            split = halves.get(p, _UNSEEN)
+            if split is _UNSEEN:
+                yes = child(p, splits, known)
+                if yes < 0:
+                    split = None
+                else:
+                    r = ratio(parts[yes], parts[yes + 1], slot)
+                    split = (yes, r, 1.0 - r)
+                halves[p] = split
             if split is None:  # the partition decides the item: the hypothesis stays
-                hyps[key] = hyps.get(key, 0.0) + b
+                hyps[key] = get(key, 0.0) + b
                 continue
-            yes, no, r, not_r = split
-            hyps[(yes, u, d)] = hyps.get((yes, u, d), 0.0) + b * r
-            hyps[(no, u, d)] = hyps.get((no, u, d), 0.0) + b * not_r
+            yes, r, not_r = split
+            key = (yes, u, d)
+            hyps[key] = get(key, 0.0) + b * r
+            key = (yes + 1, u, d)
+            hyps[key] = get(key, 0.0) + b * not_r
         self._hyps = hyps
         self._ranking = None
 
