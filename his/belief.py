@@ -175,7 +175,7 @@ class GoalPrior:
             matching = matcher.mask(partition)
         share = matching.bit_count() / self._total
         volume = 1.0
-        for factor in self._volumes.get(partition) or self._factors(partition):
+        for factor in self._factors(partition):
             volume *= factor
         found = masses[partition] = (1.0 - self.smoothing) * share + self.smoothing * volume
         return found
@@ -366,7 +366,11 @@ class _Successors:
         self._signatures: dict[tuple[str | None, ...], int] = {}
         self._likelihoods: list[list[float]] = []  # per signature: M of each reading
         self._relations: list[dict[tuple[str, str], str]] = []  # per signature
+        # per signature and reading: its relation to the items the reading's transition reads
+        self._reads: list[list[tuple[str, ...]]] = []
         self._found: dict[tuple[int, int], list[tuple[int, int, float, float]]] = {}
+        # (reading, history, what its transition reads) -> the next history
+        self._contents: dict[tuple[int, int, tuple[str, ...]], int] = {}
 
     def of(self, p: int, d: int) -> list[tuple[int, int, float, float]]:
         """The successors of the hypotheses of partition ``p`` and history ``d``."""
@@ -387,16 +391,30 @@ class _Successors:
             if sid is None:
                 sid = self._signatures[signature] = len(self._likelihoods)
                 self._likelihoods.append([r.m_of(partition) for r in self._readings])
-                self._relations.append(dict(zip(self._relevant, related, strict=True)))
+                relation = dict(zip(self._relevant, related, strict=True))
+                self._relations.append(relation)
+                self._reads.append([
+                    tuple([relation[item] for item in r.transition.items])
+                    for r in self._readings
+                ])
             self._of_partition[p] = sid
         return sid
 
     def _next(self, d: int, sid: int) -> list[tuple[int, int, float, float]]:
+        """The successors of the hypotheses of history ``d`` and signature ``sid``: a
+        transition reads only its own items (`his.history.Transition.items`), so signatures
+        that agree on them share its next history."""
         history, relation = self._histories[d], self._relations[sid]
+        contents = self._contents
         found = []
-        for reading, m in zip(self._readings, self._likelihoods[sid], strict=True):
-            after = reading.transition.content(history, relation)
-            d2 = d if after is None else self._content_id(*after)
+        for i, (reading, m, reads) in enumerate(
+            zip(self._readings, self._likelihoods[sid], self._reads[sid], strict=True)
+        ):
+            key = (i, d, reads)
+            d2 = contents.get(key)
+            if d2 is None:
+                after = reading.transition.content(history, relation)
+                d2 = contents[key] = d if after is None else self._content_id(*after)
             found.append((reading.uid, d2, reading.confidence, m))
         return found
 

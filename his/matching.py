@@ -320,7 +320,8 @@ class Matcher:
         parent = partition.split_from
         if parent is None:
             return self._scratch(partition, view)
-        if partition.lineage[-1].slot == OBJECT and partition.lineage[-1].positive:
+        last = partition.lineage[-1]
+        if last.positive and last.slot == OBJECT:
             return self._scratch(partition, view)  # the identity starts afresh
         nodes = self._nodes
         parent_node = nodes.get(parent)
@@ -329,12 +330,22 @@ class Matcher:
         known = parent_node[index]
         if known is None:
             known = parent_node[index] = self._fill(parent, index, view)
-        result = self._derived(partition, known, partition.lineage[-1], view)
+        result = self._derived(partition, known, last, view)
         return self._scratch(partition, view) if result is None else result
 
     def either_mask(self, partition: Partition) -> int:
-        """What fits in either view (the robot's, or the user's as `user_mask` reads it)."""
-        return self.mask(partition) | self.user_mask(partition)
+        """What fits in either view (the robot's, or the user's as `user_mask` reads it):
+        `mask` and `user_mask` from one look-up of the partition's record."""
+        node = self._nodes.get(partition)
+        if node is None:
+            node = self._nodes[partition] = [None, None, None]
+        robot = node[0]
+        if robot is None:
+            robot = node[0] = self._fill(partition, 0, ROBOT_VIEW)
+        user = node[2]
+        if user is None:
+            user = self._user_mask(partition, node)
+        return robot | user
 
     def _derived(self, partition: Partition, parent: int, split: Split, view: str) -> int | None:
         """`mask` of a partition from its parent's and its last split; None when a positive
