@@ -31,6 +31,7 @@ Every draw comes from the generator handed in, so a channel is reproducible.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -148,6 +149,12 @@ class Channel:
         self._kinds = {s.name: s.kind for s in model.slots.values()}
         weights = np.array(self.config.confusion_weights, dtype=float)
         self._weights = weights / weights.sum()
+        # the cumulative distribution `numpy.random.Generator.choice` builds from them, so
+        # that a draw is one uniform number and a bisection (the same draw, without the
+        # validation and array set-up choice repeats at every call)
+        cdf = self._weights.cumsum()
+        cdf /= cdf[-1]
+        self._cdf = [float(x) for x in cdf]
         self._neighbours: dict[str, tuple[str, ...]] = {}
         self._measured: MeasuredConfusions | None = None
         if self.config.error_model == "asr":
@@ -211,7 +218,7 @@ class Channel:
     def confuse(self, act: DialogueAct, rng: np.random.Generator) -> DialogueAct | None:
         """One confusion of an act (type, slot or value), None when none applies."""
         valued = [i for i in act.items if i.value is not None and i.slot in self._kinds]
-        kind = int(rng.choice(3, p=self._weights)) if valued else 0
+        kind = bisect.bisect_right(self._cdf, rng.random()) if valued else 0
         return self.apply_confusion(act, kind, rng)
 
     def apply_confusion(self, act: DialogueAct, kind: int, rng: np.random.Generator

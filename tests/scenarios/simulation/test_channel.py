@@ -114,3 +114,23 @@ def test_bad_config():
         ChannelConfig(max_nbest=7)
     with pytest.raises(ChannelError, match="error_rate"):
         ChannelConfig(error_rate=-0.1)
+
+
+def test_the_confusion_kind_is_the_draw_of_numpy_choice(world, monkeypatch):
+    """The channel draws the kind of a confusion by bisecting choice's cumulative
+    distribution: the same kind as ``Generator.choice(3, p=...)`` and the same stream after it,
+    so a run's numbers do not depend on which of the two draws."""
+    import numpy as np
+
+    weights = (1.0, 3.0, 2.5)  # no exact binary fractions: the cumulative sums round
+    noisy = channel(world, error_rate=0.5, confusion_weights=weights)
+    kinds: list[int] = []
+    monkeypatch.setattr(noisy, "apply_confusion", lambda act, kind, generator: kinds.append(kind))
+    w = np.array(weights, dtype=float)
+    p = w / w.sum()
+    act = DialogueAct.parse(ACTS[0])
+    for seed in range(3000):
+        drawn, expected = np.random.default_rng(seed), np.random.default_rng(seed)
+        noisy.confuse(act, drawn)
+        assert kinds[-1] == int(expected.choice(3, p=p))
+        assert drawn.random() == expected.random()
