@@ -391,7 +391,9 @@ class _Successors:
             if sid is None:
                 sid = self._signatures[signature] = len(self._likelihoods)
                 self._likelihoods.append([r.m_of(partition) for r in self._readings])
-                relation = dict(zip(self._relevant, related, strict=True))
+                relation: dict[tuple[str, str], str] = dict(
+                    zip(self._relevant, related, strict=True)
+                )
                 self._relations.append(relation)
                 self._reads.append([
                     tuple([relation[item] for item in r.transition.items])
