@@ -164,3 +164,24 @@ def test_merging_keeps_the_goal_space_covered(kb) -> None:
     assert len(partitions) == 2
     assert partitions[0].sibling() == partitions[1]  # a pair that covers its parent
     assert total(belief) == pytest.approx(1.0)
+
+
+def test_each_hypothesis_gets_the_history_of_its_own_partition(kb) -> None:
+    """The next history of a reading is shared among the partitions that relate alike to
+    the items it reads, and only among those: a partition the reading's value does not fit
+    keeps the history that partition had."""
+    belief = belief_for(kb)
+    nbest = NBest([
+        Hypothesis(DialogueAct.parse("inform(type=Book)"), 0.5),
+        Hypothesis(DialogueAct.parse("inform(type=Mug)"), 0.3),
+        Hypothesis(DialogueAct.parse("inform(hasColor=red)"), 0.2),
+    ])
+    belief.update(nbest, DialogueAct("hello"))
+    checked = 0
+    for partition, act, history, _ in belief.hypotheses():
+        item = act.items[0]
+        fits = partition.relation(item.slot, item.value) == "yes"
+        assert history.state(item.slot) == ("user-informed" if fits else "initial"), (
+            partition, act)
+        checked += fits
+    assert 0 < checked < len(belief.hypotheses())
