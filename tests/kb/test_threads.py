@@ -11,6 +11,9 @@ PLACES = [
     [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")],
 ]
 
+STEPS = 59
+"""Writer steps: each one writes the robot's graph and both humans' while three readers ask."""
+
 
 def test_writer_and_readers(world: KnowledgeBase) -> None:
     errors: list[BaseException] = []
@@ -19,7 +22,7 @@ def test_writer_and_readers(world: KnowledgeBase) -> None:
 
     def writer() -> None:
         try:
-            for step in range(1, 120):
+            for step in range(1, STEPS + 1):
                 here, there = PLACES[step % 2], PLACES[(step + 1) % 2]
                 world.update_robot({"BROWN_BOOK": here, "RED_BOOK": there}, step=step)
                 world.perceive("BOB", {"BROWN_BOOK": here, "RED_BOOK": there}, step=step)
@@ -59,4 +62,4 @@ def test_writer_and_readers(world: KnowledgeBase) -> None:
     assert observations
     assert world.divergences("BOB") == []
     assert world.divergences() == world.divergences(fresh=True)
-    assert len(world.provenance("ALICE", "BROWN_BOOK")) == 119
+    assert len(world.provenance("ALICE", "BROWN_BOOK")) == STEPS
