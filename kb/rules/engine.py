@@ -38,7 +38,7 @@ from rdflib import URIRef
 from rdflib.term import Node
 
 from kb.rules.index import Triple, TripleIndex
-from kb.rules.program import Program, Source, bind, instantiate, join, passes
+from kb.rules.program import Binding, Program, Source, Step, bind, instantiate, join, passes
 from ontology.rules.model import Rule
 
 Pair = tuple[URIRef, URIRef]
@@ -322,13 +322,8 @@ class RuleEngine:
                         new.append(head)
                         queue.append(head)
                     continue
-                start = bind(entry.bound, fact)
-                if start is None:
-                    continue
                 rule = entry.rule
-                for binding in join(entry.rest, start, view):
-                    if rule.tests and not passes(rule.tests, binding):
-                        continue
+                for binding in _firings(entry, fact, view):
                     for atom in rule.head:
                         head = instantiate(atom, binding)
                         if head in view or not relates_individuals(head):
@@ -356,14 +351,8 @@ class RuleEngine:
                         gone.add(head)
                         queue.append(head)
                     continue
-                start = bind(entry.bound, fact)
-                if start is None:
-                    continue
-                rule = entry.rule
-                for binding in join(entry.rest, start, view):
-                    if rule.tests and not passes(rule.tests, binding):
-                        continue
-                    for atom in rule.head:
+                for binding in _firings(entry, fact, view):
+                    for atom in entry.rule.head:
                         head = instantiate(atom, binding)
                         if head in gone or head in base or head not in index:
                             continue
@@ -384,18 +373,26 @@ class RuleEngine:
 
     def _derivation(self, state: _State, view: _View, triple: Triple) -> Support | None:
         for entry in self.program.producers(triple):
-            start = bind(entry.bound, triple)
-            if start is None:
-                continue
             rule = entry.rule
-            for binding in join(entry.rest, start, view):
-                if rule.tests and not passes(rule.tests, binding):
-                    continue
+            for binding in _firings(entry, triple, view):
                 premises = tuple(instantiate(a, binding) for a in rule.body)
                 if triple in premises:
                     continue  # a triple never supports itself
                 return Support(rule, premises, max(self._time(state, p) for p in premises))
         return None
+
+
+def _firings(entry: Step, triple: Triple, view: _View) -> Iterator[Binding]:
+    """The bindings under which ``entry``'s rule fires with ``triple`` as its bound atom: the
+    rest of its body joined with ``view``, its comparisons passed. Insertion, over-deletion
+    and re-derivation all walk these."""
+    start = bind(entry.bound, triple)
+    if start is None:
+        return
+    tests = entry.rule.tests
+    for binding in join(entry.rest, start, view):
+        if not tests or passes(tests, binding):
+            yield binding
 
 
 def _heads(direct: tuple[tuple[Source, URIRef, Source], ...], fact: Triple) -> Iterator[Triple]:
