@@ -16,6 +16,7 @@ import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +35,9 @@ from scenarios.experiment.findings import (
 from scenarios.experiment.jobs import Bench
 from scenarios.files import atomic_write_bytes, atomic_write_text
 from scenarios.simulation.metrics import ENDS, KINDS, Estimate, study_table
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 REPORT = "report.md"
 JSON = "evaluation.json"
@@ -448,6 +452,14 @@ def failure_examples(result: EvaluationResult) -> dict[str, str]:
 # ---------------------------------------------------------------------- plot
 
 
+def png_bytes(figure: Figure) -> bytes:
+    """A matplotlib figure laid out and rendered as PNG bytes, to be written atomically."""
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png")
+    return buffer.getvalue()
+
+
 def plot_png(result: EvaluationResult) -> bytes:
     """The learning curves as a PNG (see the module docstring)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -491,10 +503,7 @@ def plot_png(result: EvaluationResult) -> bytes:
     right.set_title("Online training reward, expert users")
     left.legend(fontsize=8, loc="lower right")
     right.legend(fontsize=8, loc="lower right")
-    figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return buffer.getvalue()
+    return png_bytes(figure)
 
 
 def write_outputs(result: EvaluationResult, out_dir: Path) -> dict[str, Path]:

@@ -28,7 +28,6 @@ Example::
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import time
@@ -44,7 +43,7 @@ from scenarios.experiment.evaluation import (
     EvaluationError,
 )
 from scenarios.experiment.jobs import Job, _TestJob, _TrainJob, dispatch
-from scenarios.experiment.report import clean_json
+from scenarios.experiment.report import clean_json, png_bytes
 from scenarios.experiment.training import TrainingResult
 from scenarios.files import atomic_write_bytes, atomic_write_text
 from scenarios.format.model import Scenario
@@ -308,10 +307,7 @@ def plot_png(result: SweepResult) -> bytes:
     axes[0][0].legend(fontsize=8, loc="lower left")
     figure.suptitle(f"{result.scenario}: {len(c.seeds)} seed(s) × {c.dialogues} dialogues per "
                     "cell, pooled over seeds (95% CI bands)", fontsize=10)
-    figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return buffer.getvalue()
+    return png_bytes(figure)
 
 
 def write_sweep(result: SweepResult, out_dir: Path) -> dict[str, Path]:
