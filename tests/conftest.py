@@ -82,3 +82,8 @@ def pytest_configure(config: pytest.Config) -> None:
              if t.strip()]
     if tools:
         config.pluginmanager.register(RequiredTools(tools), "bahis-required-tools")
+
+# The test folders are not packages, so pytest imports every conftest.py under the one name
+# "conftest"; collecting them again as doctest modules (--doctest-modules) then fails with
+# "import file mismatch" whenever pytest is given several folders. They hold no doctests.
+collect_ignore_glob = ["**/conftest.py"]

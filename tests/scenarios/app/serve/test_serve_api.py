@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import threading
 
-from conftest import TOKEN
+from serve_support import TOKEN
 from starlette.testclient import TestClient
 
 from scenarios.app.serve.web import make_app

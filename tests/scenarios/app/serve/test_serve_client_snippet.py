@@ -9,9 +9,10 @@ import io
 import sys
 from pathlib import Path
 
+from serve_support import TOKEN  # the served flat's
+
 ROOT = Path(__file__).resolve().parents[4]
 CONSTRUCTION = 'situation = Situation(load_scenario("flat"))'
-TOKEN = "s3cret"  # the served flat's (conftest)
 
 
 def _readme_snippet() -> str:

@@ -20,7 +20,7 @@ import wave
 from pathlib import Path
 
 import pytest
-from conftest import TOKEN, LiveServer
+from serve_support import TOKEN, LiveServer
 
 REQUEST = "bring me the book on my bedside table"
 ROOT = Path(__file__).resolve().parents[4]

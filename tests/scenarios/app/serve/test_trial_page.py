@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import TOKEN, LiveServer
+from serve_support import TOKEN, LiveServer
 from test_serve_page import _shot, browser  # noqa: F401  (the browser fixture)
 
 from scenarios.app.cli import main

@@ -8,7 +8,7 @@ import json
 from collections import Counter
 
 import pytest
-from conftest import TOKEN
+from serve_support import TOKEN
 from starlette.testclient import TestClient
 
 from scenarios.app.serve import Service
