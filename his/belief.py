@@ -72,6 +72,13 @@ class _Unseen(enum.Enum):
 
 _UNSEEN = _Unseen.UNSEEN
 
+_COMMAND_KINDS = ("task", "destination")
+"""The slot kinds whose split shares are uniform volumes (`GoalPrior.split_ratio`); the others
+describe the object."""
+
+_PRODUCTS = 4096
+"""At most this many ontology volumes are remembered (`GoalPrior._product`)."""
+
 _BELIEF = operator.itemgetter(1)
 """The belief of a ``(key, belief)`` item: without ties, sorting by it alone (descending)
 gives the order of the full key, without building a key per item."""
@@ -107,14 +114,13 @@ class GoalPrior:
         )
         self._slot_index = {s.name: i for i, s in enumerate(self._object_slots)}
         self._kinds = {name: slot.kind for name, slot in model.slots.items()}
-        self._masses: dict[Partition, float] = {}
         self._volumes: dict[Partition, tuple[float, ...]] = {}
+        self._products: dict[tuple[float, ...], float] = {}
         self._generation = -1
         self._total = 1
 
     def forget(self) -> None:
-        """Drop the cached masses (a new dialogue: its partitions are new ones)."""
-        self._masses = {}
+        """Drop the cached volumes (a new dialogue: its partitions are new ones)."""
         self._volumes = {}
 
     def _factors(self, partition: Partition) -> tuple[float, ...]:
@@ -157,36 +163,69 @@ class GoalPrior:
             return max(0, n - len(neg)) / n
         return (1.0 / n) ** len(pos) * (1.0 - 1.0 / n) ** len(neg)
 
-    def _object_mass(self, partition: Partition) -> float:
-        """The prior mass of a partition's object description, cached until the matcher is
-        refreshed (it reads the KB's matches)."""
+    def _object_masses(self, yes: Partition, no: Partition) -> tuple[float, float]:
+        """The prior masses of the object descriptions of the two children of one split
+        (``yes`` its last split positive, ``no`` its sibling): their matches from one read
+        of the parent's (`his.matching.Matcher.split_masks`; she describes from her beliefs,
+        so when belief-aware what fits in either view counts), their volumes from the
+        parent's (`_factors`)."""
         matcher = self.matcher
         if self._generation != matcher.generation:
-            self._masses = {}
             self._generation = matcher.generation
             self._total = max(1, len(matcher.universe))
-        masses = self._masses
-        found = masses.get(partition)
-        if found is not None:
-            return found
-        if self.belief_aware:  # she describes from her beliefs: what fits in either view
-            matching = matcher.either_mask(partition)
+        matching_yes, matching_no = matcher.split_masks(yes, no, self.belief_aware)
+        factors_yes, factors_no = self._child_factors(yes, no)
+        total, smoothing, product = self._total, self.smoothing, self._product
+        w_yes = (1.0 - smoothing) * (matching_yes.bit_count() / total) + smoothing * product(
+            factors_yes)
+        w_no = (1.0 - smoothing) * (matching_no.bit_count() / total) + smoothing * product(
+            factors_no)
+        return w_yes, w_no
+
+    def _child_factors(
+        self, yes: Partition, no: Partition
+    ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """`_factors` of two siblings from their parent's at once (they differ from it in
+        the split slot's factor only)."""
+        parent = yes.split_from
+        if parent is None or no.split_from is not parent:
+            return self._factors(yes), self._factors(no)
+        volumes = self._volumes
+        known = volumes.get(parent) or self._factors(parent)
+        slot = yes.lineage[-1].slot
+        index = self._slot_index.get(slot)
+        if index is None:
+            found_yes = found_no = known
         else:
-            matching = matcher.mask(partition)
-        share = matching.bit_count() / self._total
-        volume = 1.0
-        for factor in self._factors(partition):
-            volume *= factor
-        found = masses[partition] = (1.0 - self.smoothing) * share + self.smoothing * volume
+            _, n, functional = self._object_slot_sizes[index]
+            head, tail = known[:index], known[index + 1:]
+            found_yes = (*head, self._volume_of(yes, slot, n, functional), *tail)
+            found_no = (*head, self._volume_of(no, slot, n, functional), *tail)
+        volumes[yes], volumes[no] = found_yes, found_no
+        return found_yes, found_no
+
+    def _product(self, factors: tuple[float, ...]) -> float:
+        """The ontology volume: the factors' product, in slot order. What it saves: the
+        factors are functions of how many values each slot fixes or excludes, so a dialogue's
+        thousands of partitions have a few dozen factor tuples; the product of a tuple is
+        remembered (bounded; the same float as the loop, which runs on a miss)."""
+        found = self._products.get(factors)
+        if found is None:
+            found = 1.0
+            for factor in factors:
+                found *= factor
+            if len(self._products) >= _PRODUCTS:
+                self._products.clear()
+            self._products[factors] = found
         return found
 
     def split_ratio(self, yes: Partition, no: Partition, slot: str) -> float:
-        """The share of the parent's belief that goes to ``yes``."""
+        """The share of the parent's belief that goes to ``yes`` (``no`` is its sibling)."""
         kind = self._kinds[slot]
-        if kind in ("task", "destination"):
+        if kind in _COMMAND_KINDS:
             w_yes, w_no = self._volume(yes, slot), self._volume(no, slot)
         else:
-            w_yes, w_no = self._object_mass(yes), self._object_mass(no)
+            w_yes, w_no = self._object_masses(yes, no)
         total = w_yes + w_no
         ratio = 0.5 if total <= 0 else w_yes / total
         return min(max(ratio, 1e-6), 1.0 - 1e-6)
@@ -372,20 +411,31 @@ class _Successors:
         # (reading, history, what its transition reads) -> the next history
         self._contents: dict[tuple[int, int, tuple[str, ...]], int] = {}
 
-    def of(self, p: int, d: int) -> list[tuple[int, int, float, float]]:
-        """The successors of the hypotheses of partition ``p`` and history ``d``."""
-        sid = self._signature(p)
-        found = self._found.get((d, sid))
-        if found is None:
-            found = self._found[(d, sid)] = self._next(d, sid)
-        return found
+    def weigh(self, mass: dict[tuple[int, int], float]) -> dict[Key, float]:
+        """P(o|u′) · M(u′, p, a_m) · ``mass[(p, d)]`` summed into each successor
+        ``(p, u′, d′)`` (not normalised); ``mass`` is Σ_u b(p, u, d)."""
+        new: dict[Key, float] = {}
+        get = new.get
+        of_partition, found_of = self._of_partition, self._found
+        signature, successors = self._signature, self._next
+        for (p, d), b in mass.items():
+            sid = of_partition.get(p)
+            if sid is None:
+                sid = signature(p)
+            found = found_of.get((d, sid))
+            if found is None:
+                found = found_of[(d, sid)] = successors(d, sid)
+            for uid, d2, confidence, m in found:
+                key = (p, uid, d2)
+                new[key] = get(key, 0.0) + b * confidence * m
+        return new
 
     def _signature(self, p: int) -> int:
         """The index of a partition's signature; M is computed for its first partition."""
         sid = self._of_partition.get(p)
         if sid is None:
             partition = self._parts[p]
-            related = [partition.relation(slot, value) for slot, value in self._relevant]
+            related = partition.relations(self._relevant)
             signature = (partition.value(TASK), *related)
             sid = self._signatures.get(signature)
             if sid is None:
@@ -446,6 +496,12 @@ class BeliefState:
         self.observation = ObservationModel(model, matcher, config.epsilon)
         self._functional = frozenset(s.name for s in model.slots.values() if s.functional)
         self._slot_names = frozenset(model.slots)
+        # the group of constraints a split's shares read (`_group_nodes`): the object slots
+        # together (group 0), each command slot alone
+        commands = [s.name for s in model.slots.values() if s.kind in _COMMAND_KINDS]
+        self._group: dict[str, int] = dict.fromkeys(model.slots, 0)
+        self._group.update({name: i for i, name in enumerate(commands, start=1)})
+        self._n_groups = 1 + len(commands)
         self.reset()
 
     def reset(self) -> None:
@@ -462,6 +518,11 @@ class BeliefState:
         self._up: list[int] = []  # the index of each partition's parent (-1: the root)
         self._twin: list[int] = []  # the index of each partition's sibling (-1: the root)
         self._positive: list[bool] = []  # whether its last split is positive (the root: no)
+        # per partition, the node of each group of constraints (`_group_nodes`)
+        self._nodes: list[tuple[int, ...]] = []
+        # (slot, value) -> group node -> the share of slot=value (`_split_all`)
+        self._shares: dict[tuple[str, str], dict[int, float]] = {}
+        self._shares_generation = self.prior.matcher.generation
         self._hyps: dict[Key, float] = {
             (self._part_id(root(self._functional)), 0, self._history_id(History())): 1.0
         }
@@ -482,7 +543,14 @@ class BeliefState:
             self._parts.append(partition)
             self._up.append(up)
             self._twin.append(twin)
-            self._positive.append(bool(partition.lineage) and partition.lineage[-1].positive)
+            lineage = partition.lineage
+            self._positive.append(bool(lineage) and lineage[-1].positive)
+            if up < 0:
+                self._nodes.append((found,) * self._n_groups)
+            else:
+                nodes = list(self._nodes[up])
+                nodes[self._group[lineage[-1].slot]] = found
+                self._nodes.append(tuple(nodes))
         return found
 
 
@@ -564,8 +632,7 @@ class BeliefState:
         every hypothesis by the observation, then prune and merge back under the caps."""
         readings = self._readings(nbest)
         for slot, value in self._split_items(system_act, readings):  # 1. split
-            self._split_all(slot, value)
-            if self.n_partitions > 2 * self.config.max_partitions:  # a very noisy turn
+            if self._split_all(slot, value) > 2 * self.config.max_partitions:  # very noisy
                 self._merge_down(self.config.max_partitions)
         observed = self._observe(readings, system_act)  # 2. observe
         if observed is None:  # cannot happen with epsilon > 0: keep the old belief
@@ -586,12 +653,7 @@ class BeliefState:
     ) -> dict[Key, float] | None:
         """b′(p, u′, d′) ∝ P(o|u′) · M(u′, p, a_m) · Σ_u b(p, u, d), normalised; None when
         nothing is left to normalise."""
-        successors = self._successors(readings, system_act)
-        new: dict[Key, float] = {}
-        for (p, d), b in self._mass_without_user_act().items():
-            for uid, d2, confidence, m in successors.of(p, d):
-                key = (p, uid, d2)
-                new[key] = new.get(key, 0.0) + b * confidence * m
+        new = self._successors(readings, system_act).weigh(self._mass_without_user_act())
         norm = sum(new.values())
         if norm <= 0:
             return None
@@ -676,16 +738,29 @@ class BeliefState:
         if found is None:
             split = splits[0]
             children = self._parts[p].split(split.slot, split.value, splits)
-            if children is None:
-                found = -1
-            else:
-                n = len(self._parts)
-                found = self._part_id(children[0], p, n + 1)
-                self._part_id(children[1], p, n)
+            found = -1 if children is None else self._register_children(p, *children)
             known[p] = found
         return found
 
-    def _split_all(self, slot: str, value: str) -> None:
+    def _register_children(self, p: int, yes: Partition, no: Partition) -> int:
+        """`_part_id` of a partition's two new children at once (new objects: never
+        registered before), with their group nodes; the index of ``yes``."""
+        n = len(self._parts)
+        self._parts += (yes, no)
+        ids = self._part_ids
+        ids[id(yes)], ids[id(no)] = n, n + 1
+        self._up += (p, p)
+        self._twin += (n + 1, n)
+        self._positive += (True, False)
+        nodes = list(self._nodes[p])
+        group = self._group[yes.lineage[-1].slot]
+        nodes[group] = n
+        first = tuple(nodes)
+        nodes[group] = n + 1
+        self._nodes += (first, tuple(nodes))
+        return n
+
+    def _split_all(self, slot: str, value: str) -> int:
         """Splits every partition that leaves ``slot=value`` open: each hypothesis's belief
         goes to its partition's two children by their shares, their prior masses
         (`GoalPrior.split_ratio`; splitting adds no information).
@@ -695,6 +770,12 @@ class BeliefState:
         """
         splits = (Split(slot, value, True), Split(slot, value, False))
         known = self._children.setdefault((slot, value), {})
+        generation = self.prior.matcher.generation
+        if generation != self._shares_generation:  # the matches changed: so did the shares
+            self._shares = {}
+            self._shares_generation = generation
+        shares = self._shares.setdefault((slot, value), {})
+        group, nodes = self._group[slot], self._nodes
         parts, ratio, child = self._parts, self.prior.split_ratio, self._child
         halves: dict[int, tuple[int, float, float] | None] = {}
         hyps: dict[Key, float] = {}
@@ -707,7 +788,10 @@ class BeliefState:
                 if yes < 0:
                     split = None
                 else:
-                    r = ratio(parts[yes], parts[yes + 1], slot)
+                    node = nodes[p][group]
+                    r = shares.get(node)
+                    if r is None:
+                        r = shares[node] = ratio(parts[yes], parts[yes + 1], slot)
                     split = (yes, r, 1.0 - r)
                 halves[p] = split
             if split is None:  # the partition decides the item: the hypothesis stays
@@ -720,6 +804,7 @@ class BeliefState:
             hyps[key] = get(key, 0.0) + b * not_r
         self._hyps = hyps
         self._ranking = None
+        return len(halves) + sum(1 for split in halves.values() if split is not None)
 
     # ------------------------------------------------------------------ bounds
     def _prune(self) -> None:

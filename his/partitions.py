@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import bisect
 import operator
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Literal
 
@@ -185,6 +185,22 @@ class Partition:
             return "no"
         return "open"
 
+    def relations(self, items: Iterable[tuple[str, str]]) -> list[Relation]:
+        """`relation` to each of ``items``, in order (one call for a turn's few items)."""
+        pos, neg, functional = self._pos, self._neg, self._functional
+        found: list[Relation] = []
+        for slot, value in items:
+            values = pos.get(slot)
+            if values and value in values:
+                found.append("yes")
+            elif (excluded := neg.get(slot)) and value in excluded:
+                found.append("no")
+            elif values and slot in functional:
+                found.append("no")
+            else:
+                found.append("open")
+        return found
+
     # ------------------------------------------------------------------ tree operations
     def split(
         self, slot: str, value: str, splits: tuple[Split, Split] | None = None
@@ -199,7 +215,39 @@ class Partition:
             return None
         if splits is None:
             splits = (Split(slot, value, True), Split(slot, value, False))
-        return self._child(splits[0]), self._child(splits[1])
+        return self._pair(splits)
+
+    def _pair(self, splits: tuple[Split, Split]) -> tuple[Partition, Partition]:
+        """`_child` of both splits of one item (``slot=value`` first), built together: a
+        turn splits a hundred partitions, and the two children share all but one constraint
+        set."""
+        yes_split, no_split = splits
+        slot, value = yes_split.slot, yes_split.value
+        lineage, functional, h = self.lineage, self._functional, self._hash
+        pos, neg = self._pos, self._neg
+        grown = dict(pos)
+        grown[slot] = pos.get(slot, _EMPTY) | {value}
+        yes = Partition.__new__(Partition)
+        yes.lineage = lineage + (yes_split,)
+        yes._functional = functional
+        yes._pos = grown
+        yes._neg = neg
+        yes._hash = hash((h, slot, value, True))
+        yes._key = None
+        yes._sorted = None
+        yes._parent = self
+        grown = dict(neg)
+        grown[slot] = neg.get(slot, _EMPTY) | {value}
+        no = Partition.__new__(Partition)
+        no.lineage = lineage + (no_split,)
+        no._functional = functional
+        no._pos = pos
+        no._neg = grown
+        no._hash = hash((h, slot, value, False))
+        no._key = None
+        no._sorted = None
+        no._parent = self
+        return yes, no
 
     def dropping(self, slots: frozenset[str]) -> Partition:
         """The partition without its constraints on some slots (a relaxation: "a brown book"
