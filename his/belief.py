@@ -816,7 +816,8 @@ class BeliefState:
         kept: dict[Key, float] = {key: 0.0 for key in best.values()}
         budget = self.config.max_hypotheses - len(kept)
         floor = self.config.min_belief
-        for key, b in ranked:
+        rest = len(ranked)
+        for i, (key, b) in enumerate(ranked):
             if key in kept:  # the best hypothesis of its partition: always kept
                 kept[key] += b
             elif budget > 0 and b >= floor:
@@ -824,6 +825,12 @@ class BeliefState:
                 budget -= 1
             else:  # folded into its partition's best hypothesis: no mass lost
                 kept[best[key[0]]] += b
+                rest = i + 1
+                break
+        # no budget left, or below the floor (and so is every later one, best first): each
+        # of the others is folded into its partition's best (a best one into itself), in order
+        for key, b in ranked[rest:]:
+            kept[best[key[0]]] += b
         self._hyps = kept
         self._ranking = None
 
@@ -915,7 +922,7 @@ class BeliefState:
         q = p
         while q in replaced:
             q = replaced[q]
-        return None if q == p else (q, frozenset(self._parts[q].constrained()))
+        return None if q == p else (q, self._parts[q].constrained_slots())
 
     # ------------------------------------------------------------------ inspection
     def describe(self, limit: int = 5) -> list[str]:

@@ -195,33 +195,39 @@ class Transition:
         of `items`; None when it is the same history (the belief registers histories by
         content)."""
         states = dict(history.states)
-        requested = set(history.requested)
+        changed = False  # whether a state was set to another value than it had
         for pair in self._proposals:
             if relation[pair] == "yes" and states.get(pair[0], INITIAL) == INITIAL:
                 states[pair[0]] = SYSTEM_INFORMED
-        if self._informing:
-            requested.clear()
+                changed = True
         if self._affirm:
             for pair in self._proposals:
-                if relation[pair] == "yes":
+                if relation[pair] == "yes" and states.get(pair[0]) != GROUNDED:
                     states[pair[0]] = GROUNDED
+                    changed = True
         elif self._deny:
             for pair in self._proposals:
-                if relation[pair] == "no":
+                if relation[pair] == "no" and states.get(pair[0]) != DENIED:
                     states[pair[0]] = DENIED
+                    changed = True
         for pair in self._accepted:
-            if relation[pair] == "yes":
+            if relation[pair] == "yes" and states.get(pair[0]) != GROUNDED:
                 states[pair[0]] = GROUNDED
-        requested.update(self._requests)
+                changed = True
         for pair in self._informs:
             if relation[pair] != "yes":
                 continue
             current = states.get(pair[0], INITIAL)
-            if current in (USER_INFORMED, SYSTEM_INFORMED, GROUNDED):
-                states[pair[0]] = GROUNDED
-            else:
-                states[pair[0]] = USER_INFORMED
-        after = tuple(sorted(states.items()))
+            state = GROUNDED if current in (USER_INFORMED, SYSTEM_INFORMED, GROUNDED) else (
+                USER_INFORMED)
+            if current != state:
+                states[pair[0]] = state
+                changed = True
+        requested = frozenset() if self._informing else history.requested
+        if self._requests:
+            requested = requested.union(self._requests)
+        # unchanged states are the history's own, sorted as every history of a belief is
+        after = tuple(sorted(states.items())) if changed else history.states
         if after == history.states and requested == history.requested:
             return None
-        return after, frozenset(requested)
+        return after, requested

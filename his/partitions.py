@@ -164,6 +164,10 @@ class Partition:
         """Every slot the partition says something about."""
         return iter(sorted(set(self._pos) | set(self._neg)))
 
+    def constrained_slots(self) -> frozenset[str]:
+        """`constrained` as a set (no order to sort)."""
+        return frozenset(self._pos.keys() | self._neg.keys())
+
     def positive_slots(self) -> tuple[str, ...]:
         """The slots with a positive value, sorted."""
         return tuple(sorted(self._pos))

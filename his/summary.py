@@ -38,6 +38,7 @@ a policy file stores the signature it was trained on and refuses another one.
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -179,6 +180,11 @@ class BeliefAnalysis:
     belief: BeliefState
 
 
+_BELIEF = operator.itemgetter(1)
+"""The belief of a ``(partition, belief)`` pair: without ties, sorting by it alone
+(descending) gives the order of ``(-belief, partition key)`` without building the keys."""
+
+
 def _goal_key(partition: Partition, matcher: Matcher, belief_aware: bool) -> Hashable:
     """Partitions with the same key are one goal for the robot: the same command about the
     same objects (in the robot's view, and in the user's when belief-aware)."""
@@ -204,7 +210,10 @@ def goals(
         key = _goal_key(partition, matcher, belief_aware)
         first.setdefault(key, partition)
         mass[key] = mass.get(key, 0.0) + b
-    return sorted(((first[k], mass[k]) for k in first), key=lambda pb: (-pb[1], pb[0].key))
+    ranked = [(first[k], mass[k]) for k in first]
+    if len(set(mass.values())) == len(ranked):  # no tie: the beliefs alone order them
+        return sorted(ranked, key=_BELIEF, reverse=True)
+    return sorted(ranked, key=lambda pb: (-pb[1], pb[0].key))
 
 
 def d_status_of(views: Views) -> str:
