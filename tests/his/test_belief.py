@@ -7,7 +7,7 @@ import pytest
 from dialogue_world import flat_world
 
 from his.acts import DialogueAct, Hypothesis, Item, NBest
-from his.belief import BeliefState
+from his.belief import BeliefState, GoalPrior
 from his.config import DialogueConfig
 from his.matching import Matcher
 from his.taskmodel import TaskModel
@@ -185,3 +185,86 @@ def test_each_hypothesis_gets_the_history_of_its_own_partition(kb) -> None:
             partition, act)
         checked += fits
     assert 0 < checked < len(belief.hypotheses())
+
+
+def noisy_belief(kb, turns: int, seed: int) -> BeliefState:
+    """A belief-aware belief after noisy turns about every kind of slot (the false-belief
+    flat: her view and the robot's differ)."""
+    belief = belief_for(kb, belief_aware=True)
+    rng = np.random.default_rng(seed)
+    slots = [s for s in belief.model.slots.values() if s.values]
+    system = [None, DialogueAct.parse("offer(object=RED_BOOK)"),
+              DialogueAct.parse("confirm(task=BringTask,type=Book)"),
+              DialogueAct.parse("select(hasColor=red,hasColor=brown)")]
+    for _ in range(turns):
+        hyps = []
+        for _ in range(int(rng.integers(1, 6))):
+            items = []
+            for slot in rng.choice(len(slots), size=int(rng.integers(1, 4)), replace=False):
+                s = slots[int(slot)]
+                items.append(Item(s.name, str(rng.choice(s.values)), bool(rng.random() < 0.2)))
+            act = str(rng.choice(["inform", "negate", "affirm", "deny"]))
+            hyps.append(Hypothesis(DialogueAct(act, tuple(items)), float(rng.random()) + 0.01))
+        belief.update(NBest(hyps), system[int(rng.integers(len(system)))])
+    return belief
+
+
+def test_a_pair_of_childrens_masks_is_what_each_child_matches(kb) -> None:
+    """`Matcher.split_masks` reads the parent once for both children: the same objects as
+    matching each child on its own, in the robot's view and in either view."""
+    belief = noisy_belief(kb, turns=12, seed=5)
+    model = belief.model
+    pairs = [(belief._parts[yes], belief._parts[yes + 1])
+             for children in belief._children.values() for yes in children.values() if yes >= 0]
+    assert len(pairs) > 100
+    for either in (True, False):
+        paired, single = Matcher(kb, model, "ALICE"), Matcher(kb, model, "ALICE")
+        differ = 0
+        for yes, no in pairs:
+            found = paired.split_masks(yes, no, either)
+            if either:
+                expected = single.either_mask(yes), single.either_mask(no)
+                differ += expected != (single.mask(yes), single.mask(no))
+            else:
+                expected = single.mask(yes), single.mask(no)
+            assert found == expected, (yes, no, either)
+        assert not either or differ  # her false belief shows in some pair
+
+
+def shares_checked(kb, belief: BeliefState) -> tuple[int, int]:
+    """Every remembered share against the one a fresh prior gives each partition split on
+    its item (to the last bit); how many were checked, how many were shared."""
+    prior = GoalPrior(belief.model, Matcher(kb, belief.model, "ALICE"),
+                      belief.config.prior_smoothing, belief_aware=True)
+    checked = shared = 0
+    for (slot, value), children in belief._children.items():
+        group = belief._group[slot]
+        users: dict[int, int] = {}
+        for p, yes in children.items():
+            if yes < 0:
+                continue
+            node = belief._nodes[p][group]
+            share = belief._shares[(slot, value)][node]
+            expected = prior.split_ratio(belief._parts[yes], belief._parts[yes + 1], slot)
+            assert share == expected, (belief._parts[p], slot, value)
+            checked += 1
+            users[node] = users.get(node, 0) + 1
+        shared += sum(n - 1 for n in users.values())
+    return checked, shared
+
+
+def test_a_share_is_shared_only_by_partitions_that_agree_on_what_it_reads(kb) -> None:
+    """A split's share is remembered per group node (partitions that differ only in
+    constraints the share does not read): each partition split on an item gets, to the last
+    bit, the share its own children's prior masses give."""
+    checked, shared = shares_checked(kb, noisy_belief(kb, turns=12, seed=7))
+    assert checked > 100 and shared > 0
+    # a command split of partitions with one object description and other commands: the
+    # book not to be moved, then the book again once merged back
+    belief = belief_for(kb, belief_aware=True)
+    belief._split_all("type", "Book")
+    belief._split_all("task", "MoveTask")
+    belief._split_all("task", "BringTask")
+    belief._merge_down(2)
+    belief._split_all("task", "BringTask")
+    assert shares_checked(kb, belief)[0] >= 4
