@@ -496,7 +496,7 @@ class BeliefState:
         self.observation = ObservationModel(model, matcher, config.epsilon)
         self._functional = frozenset(s.name for s in model.slots.values() if s.functional)
         self._slot_names = frozenset(model.slots)
-        # the group of constraints a split's shares read (`_group_nodes`): the object slots
+        # the group of constraints a split's shares read (`_split_all`): the object slots
         # together (group 0), each command slot alone
         commands = [s.name for s in model.slots.values() if s.kind in _COMMAND_KINDS]
         self._group: dict[str, int] = dict.fromkeys(model.slots, 0)
@@ -518,7 +518,8 @@ class BeliefState:
         self._up: list[int] = []  # the index of each partition's parent (-1: the root)
         self._twin: list[int] = []  # the index of each partition's sibling (-1: the root)
         self._positive: list[bool] = []  # whether its last split is positive (the root: no)
-        # per partition, the node of each group of constraints (`_group_nodes`)
+        # per partition, the node of each group of constraints (`_split_all`): itself when
+        # its last split is in the group, else its parent's node (the root: itself)
         self._nodes: list[tuple[int, ...]] = []
         # (slot, value) -> group node -> the share of slot=value (`_split_all`)
         self._shares: dict[tuple[str, str], dict[int, float]] = {}
@@ -767,6 +768,15 @@ class BeliefState:
 
         The children and the shares of a partition are worked out once per call (a
         partition has several hypotheses), the children once per dialogue (`_child`).
+
+        A share reads only one group of the partition's constraints: those on the object
+        slots for an object split (its prior masses: the matches and the ontology volume),
+        those on the split slot for a command split (uniform volumes). Partitions whose
+        constraints in that group are the same, because they were split from one node of
+        the group by splits of other groups only (`_nodes`), get the same share to the last
+        bit, so it is worked out once per group node and item, until the matcher is
+        refreshed (the matches may have changed). On the simulated flat dialogues this
+        skips about one share in eight.
         """
         splits = (Split(slot, value, True), Split(slot, value, False))
         known = self._children.setdefault((slot, value), {})
