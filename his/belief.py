@@ -116,8 +116,6 @@ class GoalPrior:
         self._kinds = {name: slot.kind for name, slot in model.slots.items()}
         self._volumes: dict[Partition, tuple[float, ...]] = {}
         self._products: dict[tuple[float, ...], float] = {}
-        self._generation = -1
-        self._total = 1
 
     def forget(self) -> None:
         """Drop the cached volumes (a new dialogue: its partitions are new ones)."""
@@ -163,24 +161,19 @@ class GoalPrior:
             return max(0, n - len(neg)) / n
         return (1.0 / n) ** len(pos) * (1.0 - 1.0 / n) ** len(neg)
 
-    def _object_masses(self, yes: Partition, no: Partition) -> tuple[float, float]:
-        """The prior masses of the object descriptions of the two children of one split
-        (``yes`` its last split positive, ``no`` its sibling): their matches from one read
-        of the parent's (`his.matching.Matcher.split_masks`; she describes from her beliefs,
-        so when belief-aware what fits in either view counts), their volumes from the
-        parent's (`_factors`)."""
+    def _object_mass(self, partition: Partition) -> float:
+        """The prior mass of a partition's object description (she describes from her
+        beliefs: when belief-aware, what fits in either view counts)."""
         matcher = self.matcher
-        if self._generation != matcher.generation:
-            self._generation = matcher.generation
-            self._total = max(1, len(matcher.universe))
-        matching_yes, matching_no = matcher.split_masks(yes, no, self.belief_aware)
-        factors_yes, factors_no = self._child_factors(yes, no)
-        total, smoothing, product = self._total, self.smoothing, self._product
-        w_yes = (1.0 - smoothing) * (matching_yes.bit_count() / total) + smoothing * product(
-            factors_yes)
-        w_no = (1.0 - smoothing) * (matching_no.bit_count() / total) + smoothing * product(
-            factors_no)
-        return w_yes, w_no
+        if self.belief_aware:
+            matching = matcher.either_mask(partition)
+        else:
+            matching = matcher.mask(partition)
+        share = matching.bit_count() / max(1, len(matcher.universe))
+        volume = 1.0
+        for factor in self._factors(partition):
+            volume *= factor
+        return (1.0 - self.smoothing) * share + self.smoothing * volume
 
     def _child_factors(
         self, yes: Partition, no: Partition
@@ -220,15 +213,52 @@ class GoalPrior:
         return found
 
     def split_ratio(self, yes: Partition, no: Partition, slot: str) -> float:
-        """The share of the parent's belief that goes to ``yes`` (``no`` is its sibling)."""
+        """The share of the parent's belief that goes to ``yes`` (``no`` is its sibling),
+        each child's mass worked out on its own (`sharer` is the fast path)."""
         kind = self._kinds[slot]
         if kind in _COMMAND_KINDS:
             w_yes, w_no = self._volume(yes, slot), self._volume(no, slot)
         else:
-            w_yes, w_no = self._object_masses(yes, no)
+            w_yes, w_no = self._object_mass(yes), self._object_mass(no)
         total = w_yes + w_no
         ratio = 0.5 if total <= 0 else w_yes / total
         return min(max(ratio, 1e-6), 1.0 - 1e-6)
+
+    def sharer(self, slot: str, value: str) -> Callable[[Partition, Partition], float]:
+        """`split_ratio` for every pair of children split on ``slot=value`` until the
+        matcher is refreshed, to the last bit, with what depends on the item only worked out
+        once: both children's matches from one read of the parent's
+        (`his.matching.Matcher.splitter`), their volumes from the parent's
+        (`_child_factors`)."""
+        if self._kinds[slot] in _COMMAND_KINDS:
+            n, functional = self._sizes[slot]
+            volume_of = self._volume_of
+
+            def command_share(yes: Partition, no: Partition) -> float:
+                w_yes = volume_of(yes, slot, n, functional)
+                w_no = volume_of(no, slot, n, functional)
+                total = w_yes + w_no
+                ratio = 0.5 if total <= 0 else w_yes / total
+                return min(max(ratio, 1e-6), 1.0 - 1e-6)
+
+            return command_share
+        matcher = self.matcher
+        masks = matcher.splitter(slot, value, self.belief_aware)
+        objects = max(1, len(matcher.universe))
+        smoothing, product, child_factors = self.smoothing, self._product, self._child_factors
+
+        def object_share(yes: Partition, no: Partition) -> float:
+            matching_yes, matching_no = masks(yes, no)
+            factors_yes, factors_no = child_factors(yes, no)
+            w_yes = (1.0 - smoothing) * (matching_yes.bit_count() / objects) + (
+                smoothing * product(factors_yes))
+            w_no = (1.0 - smoothing) * (matching_no.bit_count() / objects) + (
+                smoothing * product(factors_no))
+            total = w_yes + w_no
+            ratio = 0.5 if total <= 0 else w_yes / total
+            return min(max(ratio, 1e-6), 1.0 - 1e-6)
+
+        return object_share
 
 
 class ObservationModel:
@@ -786,7 +816,7 @@ class BeliefState:
             self._shares_generation = generation
         shares = self._shares.setdefault((slot, value), {})
         group, nodes = self._group[slot], self._nodes
-        parts, ratio, child = self._parts, self.prior.split_ratio, self._child
+        parts, ratio, child = self._parts, self.prior.sharer(slot, value), self._child
         halves: dict[int, tuple[int, float, float] | None] = {}
         hyps: dict[Key, float] = {}
         get = hyps.get
@@ -801,7 +831,7 @@ class BeliefState:
                     node = nodes[p][group]
                     r = shares.get(node)
                     if r is None:
-                        r = shares[node] = ratio(parts[yes], parts[yes + 1], slot)
+                        r = shares[node] = ratio(parts[yes], parts[yes + 1])
                     split = (yes, r, 1.0 - r)
                 halves[p] = split
             if split is None:  # the partition decides the item: the hypothesis stays

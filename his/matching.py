@@ -45,7 +45,7 @@ once. Static knowledge is read again only when the KB received a declaration
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -349,55 +349,85 @@ class Matcher:
 
     def split_masks(self, yes: Partition, no: Partition, either: bool) -> tuple[int, int]:
         """`mask` (``either``: `either_mask`) of the two children of one split, ``yes`` (its
-        last split positive) and ``no``, from their parent's record read once.
-
-        The same masks as two calls would give, by the same rules (`_derived`, `_effective`):
-        a child's mask is the parent's and the split's atom, so both come from one look-up of
-        the parent and of the atom instead of one per child and view. A positive identity
-        split, or a pair not built by `Partition.split`, takes the general path."""
-        parent = yes.split_from
+        last split positive) and ``no``, from their parent's record read once (see
+        `splitter`)."""
         last = yes.lineage[-1] if yes.lineage else None
-        if (parent is None or last is None or no.split_from is not parent or not last.positive
-                or last.slot == OBJECT):
-            if either:
-                return self.either_mask(yes), self.either_mask(no)
-            return self.mask(yes), self.mask(no)
-        nodes = self._nodes
-        record = nodes.get(parent)
-        if record is None:
-            record = nodes[parent] = [None, None, None]
-        robot = record[0]
-        if robot is None:
-            robot = record[0] = self._fill(parent, 0, ROBOT_VIEW)
-        slot, value = last.slot, last.value
-        identity = bool(parent.positive(OBJECT))  # the children's too: the split is not on it
-        passes = False
-        if slot in self._static_slots:
-            atom = mine = self._atom(slot, value, ROBOT_VIEW)
-        elif slot in self._relations and not identity:
-            atom = self._atom(slot, value, ROBOT_VIEW)
-            mine = self._atom(slot, value, self.user) if either else 0
-        else:  # the command does not select objects, nor a location once the identity is fixed
-            passes = True
-            atom = mine = 0
-        robot_yes, robot_no = (robot, robot) if passes else (robot & atom, robot & ~atom)
-        if not either:
-            nodes[yes] = [robot_yes, None, None]
-            nodes[no] = [robot_no, None, None]
-            return robot_yes, robot_no
-        if identity:  # the identity's objects are the robot's in both views
-            nodes[yes] = [robot_yes, None, robot_yes]
-            nodes[no] = [robot_no, None, robot_no]
-            return robot_yes, robot_no
-        hers = record[1]
-        if hers is None:
-            hers = record[1] = self._fill(parent, 1, self.user)
-        hers_yes, hers_no = (hers, hers) if passes else (hers & mine, hers & ~mine)
-        user_yes = self._effective(yes, hers_yes, robot_yes)
-        user_no = self._effective(no, hers_no, robot_no)
-        nodes[yes] = [robot_yes, hers_yes, user_yes]
-        nodes[no] = [robot_no, hers_no, user_no]
-        return robot_yes | user_yes, robot_no | user_no
+        if last is None:
+            return self._single_masks(yes, no, either)
+        return self.splitter(last.slot, last.value, either)(yes, no)
+
+    def _single_masks(self, yes: Partition, no: Partition, either: bool) -> tuple[int, int]:
+        if either:
+            return self.either_mask(yes), self.either_mask(no)
+        return self.mask(yes), self.mask(no)
+
+    def splitter(
+        self, slot: str, value: str, either: bool
+    ) -> Callable[[Partition, Partition], tuple[int, int]]:
+        """`split_masks` for every pair of children split on ``slot=value`` until the next
+        `refresh`, with what depends on the item only (its atoms, read when first needed)
+        worked out once.
+
+        The same masks as matching each child would give, by the same rules (`_derived`,
+        `_effective`): a child's mask is the parent's and the split's atom, so both come from
+        one look-up of the parent instead of one per child and view. A positive identity
+        split, or a pair not built by `Partition.split` from one parent, takes the general
+        path."""
+        nodes, user, effective, fill = self._nodes, self.user, self._effective, self._fill
+        static = slot in self._static_slots
+        relation = slot in self._relations
+        atoms: list[int] = []  # the robot's atom, then (a relation, either) the user's
+
+        def atom_of(view: int) -> int:
+            while len(atoms) <= view:
+                atoms.append(self._atom(
+                    slot, value, ROBOT_VIEW if static or not atoms else user))
+            return atoms[view]
+
+        def split(yes: Partition, no: Partition) -> tuple[int, int]:
+            parent = yes.split_from
+            last = yes.lineage[-1] if yes.lineage else None
+            if (parent is None or last is None or no.split_from is not parent
+                    or not last.positive or last.slot != slot or last.value != value
+                    or slot == OBJECT):
+                return self._single_masks(yes, no, either)
+            record = nodes.get(parent)
+            if record is None:
+                record = nodes[parent] = [None, None, None]
+            robot = record[0]
+            if robot is None:
+                robot = record[0] = fill(parent, 0, ROBOT_VIEW)
+            identity = bool(parent.positive(OBJECT))  # the children's too: not split on it
+            # the command selects no object, nor a location once the identity is fixed
+            passes = not static and (not relation or identity)
+            if passes:
+                robot_yes = robot_no = robot
+            else:
+                atom = atom_of(0)
+                robot_yes, robot_no = robot & atom, robot & ~atom
+            if not either:
+                nodes[yes] = [robot_yes, None, None]
+                nodes[no] = [robot_no, None, None]
+                return robot_yes, robot_no
+            if identity:  # the identity's objects are the robot's in both views
+                nodes[yes] = [robot_yes, None, robot_yes]
+                nodes[no] = [robot_no, None, robot_no]
+                return robot_yes, robot_no
+            hers = record[1]
+            if hers is None:
+                hers = record[1] = fill(parent, 1, user)
+            if passes:
+                hers_yes = hers_no = hers
+            else:
+                mine = atom_of(0) if static else atom_of(1)
+                hers_yes, hers_no = hers & mine, hers & ~mine
+            user_yes = effective(yes, hers_yes, robot_yes)
+            user_no = effective(no, hers_no, robot_no)
+            nodes[yes] = [robot_yes, hers_yes, user_yes]
+            nodes[no] = [robot_no, hers_no, user_no]
+            return robot_yes | user_yes, robot_no | user_no
+
+        return split
 
     def _derived(self, partition: Partition, parent: int, split: Split, view: str) -> int | None:
         """`mask` of a partition from its parent's and its last split; None when a positive
