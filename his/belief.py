@@ -929,40 +929,40 @@ class BeliefState:
         """Moves each hypothesis of a merged partition into the partition it was merged into;
         its history forgets the slots that partition no longer constrains.
 
-        The target of each partition (``targets``) and each trimmed history (``trimmed``)
-        are worked out once, not per hypothesis: merged partitions share their targets and
-        their hypotheses share a few histories. Measured on the simulated turns of
+        The target of each partition (``targets``), the slots of each target (``slots``)
+        and each trimmed history (``trimmed``, by the slots kept: a trimmed history depends
+        on nothing else) are worked out once, not per hypothesis: merged partitions share
+        their targets and their hypotheses share a few histories. Measured on the simulated turns of
         benchmarks/bench_dialogue.py: without them the median turn takes 8% longer, a whole
         dialogue 10%.
         """
-        histories, history_id = self._histories, self._history_id
+        histories, history_id, parts = self._histories, self._history_id, self._parts
         hyps: dict[Key, float] = {}
-        targets: dict[int, tuple[int, frozenset[str]] | None] = {}
-        trimmed: dict[tuple[int, int], int] = {}
+        get = hyps.get
+        targets: dict[int, tuple[int, frozenset[str]]] = {}  # merged partition -> its target
+        slots: dict[int, frozenset[str]] = {}  # target -> the slots it constrains
+        trimmed: dict[tuple[int, frozenset[str]], int] = {}  # (history, slots kept) -> history
         for key, b in self._hyps.items():
-            p, u, d = key
-            target = targets.get(p, _UNSEEN)
-            if target is _UNSEEN:
-                target = targets[p] = self._merge_target(p, replaced)
-            if target is not None:
+            p = key[0]
+            if p in replaced:  # merged (a partition is replaced by its parent, never itself)
+                target = targets.get(p)
+                if target is None:
+                    q = replaced[p]
+                    while q in replaced:
+                        q = replaced[q]
+                    kept = slots.get(q)
+                    if kept is None:
+                        kept = slots[q] = parts[q].constrained_slots()
+                    target = targets[p] = (q, kept)
                 q, kept = target
-                d2 = trimmed.get((d, q))
+                d = key[2]
+                d2 = trimmed.get((d, kept))
                 if d2 is None:
-                    d2 = trimmed[(d, q)] = history_id(histories[d].keeping(kept))
-                key = (q, u, d2)
-            hyps[key] = hyps.get(key, 0.0) + b
+                    d2 = trimmed[(d, kept)] = history_id(histories[d].keeping(kept))
+                key = (q, key[1], d2)
+            hyps[key] = get(key, 0.0) + b
         self._hyps = hyps
         self._ranking = None
-
-    def _merge_target(
-        self, p: int, replaced: dict[int, int]
-    ) -> tuple[int, frozenset[str]] | None:
-        """The partition ``p`` ends in after the merges, with the slots it constrains; None
-        when ``p`` was not merged."""
-        q = p
-        while q in replaced:
-            q = replaced[q]
-        return None if q == p else (q, self._parts[q].constrained_slots())
 
     # ------------------------------------------------------------------ inspection
     def describe(self, limit: int = 5) -> list[str]:

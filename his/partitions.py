@@ -29,6 +29,22 @@ _ORDER = operator.attrgetter("slot", "value", "positive")
 """The order of `Split` (its fields in turn), as a key function (computed in C)."""
 
 
+_SINGLES: dict[str, frozenset[str]] = {}
+_MAX_SINGLES = 65536
+
+
+def _single(value: str) -> frozenset[str]:
+    """``frozenset({value})``, one per value (values are the ontology's, a few hundred; the
+    table is bounded anyway): most splits are a slot's first value, and sharing the set
+    spares an allocation per child."""
+    found = _SINGLES.get(value)
+    if found is None:
+        if len(_SINGLES) >= _MAX_SINGLES:
+            _SINGLES.clear()
+        found = _SINGLES[value] = frozenset((value,))
+    return found
+
+
 @dataclass(frozen=True, order=True, slots=True)
 class Split:
     """One step of a lineage: the goal has ``slot=value`` (positive) or not (slotted: a
@@ -229,8 +245,9 @@ class Partition:
         slot, value = yes_split.slot, yes_split.value
         lineage, functional, h = self.lineage, self._functional, self._hash
         pos, neg = self._pos, self._neg
+        values = pos.get(slot)
         grown = dict(pos)
-        grown[slot] = pos.get(slot, _EMPTY) | {value}
+        grown[slot] = _single(value) if values is None else values | {value}
         yes = Partition.__new__(Partition)
         yes.lineage = lineage + (yes_split,)
         yes._functional = functional
@@ -240,8 +257,9 @@ class Partition:
         yes._key = None
         yes._sorted = None
         yes._parent = self
+        values = neg.get(slot)
         grown = dict(neg)
-        grown[slot] = neg.get(slot, _EMPTY) | {value}
+        grown[slot] = _single(value) if values is None else values | {value}
         no = Partition.__new__(Partition)
         no.lineage = lineage + (no_split,)
         no._functional = functional
