@@ -244,7 +244,9 @@ def shares_checked(kb, belief: BeliefState) -> tuple[int, int]:
             if yes < 0:
                 continue
             node = belief._nodes[p][group]
-            share = belief._shares[(slot, value)][node]
+            share = belief._shares.get((slot, value), {}).get(node)
+            if share is None:  # split before the matcher was last refreshed: forgotten
+                continue
             expected = prior.split_ratio(belief._parts[yes], belief._parts[yes + 1], slot)
             assert share == expected, (belief._parts[p], slot, value)
             checked += 1
@@ -268,3 +270,19 @@ def test_a_share_is_shared_only_by_partitions_that_agree_on_what_it_reads(kb) ->
     belief._merge_down(2)
     belief._split_all("task", "BringTask")
     assert shares_checked(kb, belief)[0] >= 4
+
+
+def test_shares_are_forgotten_when_her_beliefs_change() -> None:
+    """A share read the matches: once the robot told her where the brown book is (her view
+    changed, the matcher refreshed), the book on her bedside table is split anew."""
+    kb = flat_world()
+    belief = belief_for(kb, belief_aware=True)
+    belief._split_all("type", "Book")
+    belief._split_all("isOn", "BEDSIDE_TABLE")
+    belief._merge_down(1)
+    kb.tell("ALICE", {"BROWN_BOOK": [("isOn", "KITCHEN_TABLE"), ("isIn", "KITCHEN")]}, 3,
+            "the robot told her")
+    belief.prior.matcher.refresh()
+    belief._split_all("type", "Book")
+    belief._split_all("isOn", "BEDSIDE_TABLE")
+    assert shares_checked(kb, belief)[0] >= 2
