@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import bisect
 import operator
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Literal
 
@@ -27,6 +27,22 @@ _EMPTY: frozenset[str] = frozenset()
 _ROOT_HASH = hash("his.partitions.root")
 _ORDER = operator.attrgetter("slot", "value", "positive")
 """The order of `Split` (its fields in turn), as a key function (computed in C)."""
+
+
+_SINGLES: dict[str, frozenset[str]] = {}
+_MAX_SINGLES = 65536
+
+
+def _single(value: str) -> frozenset[str]:
+    """``frozenset({value})``, one per value (values are the ontology's, a few hundred; the
+    table is bounded anyway): most splits are a slot's first value, and sharing the set
+    spares an allocation per child."""
+    found = _SINGLES.get(value)
+    if found is None:
+        if len(_SINGLES) >= _MAX_SINGLES:
+            _SINGLES.clear()
+        found = _SINGLES[value] = frozenset((value,))
+    return found
 
 
 @dataclass(frozen=True, order=True, slots=True)
@@ -164,6 +180,10 @@ class Partition:
         """Every slot the partition says something about."""
         return iter(sorted(set(self._pos) | set(self._neg)))
 
+    def constrained_slots(self) -> frozenset[str]:
+        """`constrained` as a set (no order to sort)."""
+        return frozenset(self._pos.keys() | self._neg.keys())
+
     def positive_slots(self) -> tuple[str, ...]:
         """The slots with a positive value, sorted."""
         return tuple(sorted(self._pos))
@@ -185,6 +205,22 @@ class Partition:
             return "no"
         return "open"
 
+    def relations(self, items: Iterable[tuple[str, str]]) -> list[Relation]:
+        """`relation` to each of ``items``, in order (one call for a turn's few items)."""
+        pos, neg, functional = self._pos, self._neg, self._functional
+        found: list[Relation] = []
+        for slot, value in items:
+            values = pos.get(slot)
+            if values and value in values:
+                found.append("yes")
+            elif (excluded := neg.get(slot)) and value in excluded:
+                found.append("no")
+            elif values and slot in functional:
+                found.append("no")
+            else:
+                found.append("open")
+        return found
+
     # ------------------------------------------------------------------ tree operations
     def split(
         self, slot: str, value: str, splits: tuple[Split, Split] | None = None
@@ -199,7 +235,41 @@ class Partition:
             return None
         if splits is None:
             splits = (Split(slot, value, True), Split(slot, value, False))
-        return self._child(splits[0]), self._child(splits[1])
+        return self._pair(splits)
+
+    def _pair(self, splits: tuple[Split, Split]) -> tuple[Partition, Partition]:
+        """`_child` of both splits of one item (``slot=value`` first), built together: a
+        turn splits a hundred partitions, and the two children share all but one constraint
+        set."""
+        yes_split, no_split = splits
+        slot, value = yes_split.slot, yes_split.value
+        lineage, functional, h = self.lineage, self._functional, self._hash
+        pos, neg = self._pos, self._neg
+        values = pos.get(slot)
+        grown = dict(pos)
+        grown[slot] = _single(value) if values is None else values | {value}
+        yes = Partition.__new__(Partition)
+        yes.lineage = lineage + (yes_split,)
+        yes._functional = functional
+        yes._pos = grown
+        yes._neg = neg
+        yes._hash = hash((h, slot, value, True))
+        yes._key = None
+        yes._sorted = None
+        yes._parent = self
+        values = neg.get(slot)
+        grown = dict(neg)
+        grown[slot] = _single(value) if values is None else values | {value}
+        no = Partition.__new__(Partition)
+        no.lineage = lineage + (no_split,)
+        no._functional = functional
+        no._pos = pos
+        no._neg = grown
+        no._hash = hash((h, slot, value, False))
+        no._key = None
+        no._sorted = None
+        no._parent = self
+        return yes, no
 
     def dropping(self, slots: frozenset[str]) -> Partition:
         """The partition without its constraints on some slots (a relaxation: "a brown book"
