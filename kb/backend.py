@@ -187,6 +187,39 @@ def ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
     return ox.Quad(_ox_resource(s), _ox_iri(p), to_ox(o), _ox_resource(g))
 
 
+_QUADS: dict[Quad, ox.Quad] = {}
+_QUADS_MAX = 16_384
+
+
+def ox_quads(quads: Iterable[Quad]) -> list[ox.Quad]:
+    """The Oxigraph quads of rdflib ones (`ox_quad`), each made once: the perception loop
+    writes and removes the same quads of a world over and over (an object put back where it
+    was, a human seeing again what she saw, a simulator's world reset to the same state), and
+    a lookup of the rdflib tuple costs a quarter of building the quad.
+
+    Valid because an Oxigraph quad is an immutable value that depends only on the four rdflib
+    terms, and the key compares them as rdflib does: same type and same text, and for a
+    literal the same datatype. Quads whose object has a language tag are not kept (rdflib's
+    literal equality ignores the tag's case, which the quad keeps). The table is emptied
+    when it holds `_QUADS_MAX` quads (provenance records bring new ones all the time), so it
+    stays within a few megabytes.
+    """
+    table = _QUADS
+    found: list[ox.Quad] = []
+    append = found.append
+    for quad in quads:
+        converted = table.get(quad)
+        if converted is None:
+            converted = ox_quad(*quad)
+            obj = quad[2]
+            if not (isinstance(obj, Literal) and obj.language):
+                if len(table) >= _QUADS_MAX:
+                    table.clear()
+                table[quad] = converted
+        append(converted)
+    return found
+
+
 def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
     if isinstance(term, URIRef):
         return _named(str(term))

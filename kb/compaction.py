@@ -29,8 +29,10 @@ changes no answer.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from operator import itemgetter
 
 from rdflib.term import Node
 
@@ -77,13 +79,15 @@ class Compaction:
         config = self.config
         if config is None:
             return
-        by_subject, worst, count = self._by_subject, 0, 0
-        for subject, _, _, _ in removed:
-            seen = by_subject[subject] = by_subject.get(subject, 0) + 1
-            worst = max(worst, seen)
-            count += 1
-        if not count:
+        counts = Counter(map(itemgetter(0), removed))  # counted in C
+        if not counts:
             return
+        by_subject, worst, count = self._by_subject, 0, 0
+        for subject, n in counts.items():
+            seen = by_subject[subject] = by_subject.get(subject, 0) + n
+            if seen > worst:
+                worst = seen
+            count += n
         self.stats.deletions += count
         if self.stats.deletions >= self._budget or worst >= config.deletions_per_subject:
             self._run()

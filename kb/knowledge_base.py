@@ -154,6 +154,7 @@ class KnowledgeBase:
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
         self._graph_agents: tuple[Names, int, dict[URIRef, URIRef]] | None = None
+        self._human_graphs: dict[str, URIRef] = {}
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
@@ -273,7 +274,7 @@ class KnowledgeBase:
             return cached[2]
         robots = names.agents(ROBOT)
         found = {GRAPH_ROBOT: robots[0].iri} if robots else {}
-        found.update({agent_graph(e.name): e.iri for e in names.agents(HUMAN)})
+        found.update({self._human_graph(e.name): e.iri for e in names.agents(HUMAN)})
         self._graph_agents = (names, names.agent_version, found)
         return found
 
@@ -533,7 +534,7 @@ class KnowledgeBase:
     def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
         with self._lock:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
-            graph = GRAPH_ROBOT if kind == ROBOT else agent_graph(entry.name)
+            graph = GRAPH_ROBOT if kind == ROBOT else self._human_graph(entry.name)
             if graph not in self._derivations.engine.graphs():
                 self._derivations.load(graph, {}, {})
             self._names.add(entry)
@@ -701,7 +702,7 @@ class KnowledgeBase:
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
-            graph = agent_graph(human.name)
+            graph = self._human_graph(human.name)
             current = self._derivations.asserted(graph, entry.iri)
             new = withdrawn(current, self._spatial)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
@@ -717,7 +718,8 @@ class KnowledgeBase:
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             desired = resolve_facts(facts, self._names, self._domain)
-            changed, notes = self._write(human, agent_graph(human.name), desired, how, step, cause)
+            changed, notes = self._write(human, self._human_graph(human.name), desired, how,
+                                         step, cause)
         self._notify(notes)
         return changed
 
@@ -949,9 +951,18 @@ class KnowledgeBase:
         if entry.agent == ROBOT:
             return entry, GRAPH_ROBOT
         if entry.agent == HUMAN:
-            return entry, agent_graph(entry.name)
+            return entry, self._human_graph(entry.name)
         known = [e.name for e in self._names if e.agent]
         raise UnknownNameError("agent", str(agent), known)
+
+    def _human_graph(self, name: str) -> URIRef:
+        """A human's graph IRI, the same object every time: the write path's dictionaries and
+        the store's conversion (`kb.backend.ox_quads`) then find it by identity, without
+        comparing the text."""
+        graph = self._human_graphs.get(name)
+        if graph is None:
+            graph = self._human_graphs[name] = agent_graph(name)
+        return graph
 
     def _relation_name(self, iri: str) -> str:
         relation = self._relation_by_iri.get(iri)

@@ -12,6 +12,9 @@ an import unchanged and sort oldest first.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TypeVar
+
 from rdflib import RDF, Literal, URIRef
 
 from kb.backend import Quad
@@ -29,20 +32,49 @@ HOW_TERMS: dict[How, URIRef] = {
 _HOW_NAMES = {str(term): name for name, term in HOW_TERMS.items()}
 
 
+_TYPE, _RECORD = RDF.type, BAHIS.BeliefRecord
+_AGENT, _ABOUT, _HOW, _STEP, _CAUSE = (BAHIS.agent, BAHIS.about, BAHIS.how, BAHIS.step,
+                                       BAHIS.cause)
+_TERMS_MAX = 4096
+_NODES: dict[int, URIRef] = {}
+_STEPS: dict[int, Literal] = {}
+_CAUSES: dict[str, Literal] = {}
+
+
 def record_quads(
     seq: int, agent: URIRef, subject: URIRef, how: How, step: int, cause: str
 ) -> list[Quad]:
-    """The quads of one belief record."""
-    node = record_iri(seq)
+    """The quads of one belief record.
+
+    The terms are made once and reused (the record IRI of a number, the literal of a step or
+    a cause; each table emptied when it holds `_TERMS_MAX`): a simulator rewinds the records
+    after each dialogue and writes the same numbers, steps and causes again, and the same
+    term objects make the store's conversion of the quads a lookup (`kb.backend.ox_quads`).
+    Terms are immutable values, so a reused one is the one that would be made.
+    """
+    node = _cached(_NODES, seq, record_iri)
     g = GRAPH_PROVENANCE
     return [
-        (node, RDF.type, BAHIS.BeliefRecord, g),
-        (node, BAHIS.agent, agent, g),
-        (node, BAHIS.about, subject, g),
-        (node, BAHIS.how, HOW_TERMS[how], g),
-        (node, BAHIS.step, Literal(step), g),
-        (node, BAHIS.cause, Literal(cause), g),
+        (node, _TYPE, _RECORD, g),
+        (node, _AGENT, agent, g),
+        (node, _ABOUT, subject, g),
+        (node, _HOW, HOW_TERMS[how], g),
+        (node, _STEP, _cached(_STEPS, step, Literal), g),
+        (node, _CAUSE, _cached(_CAUSES, cause, Literal), g),
     ]
+
+
+K = TypeVar("K")
+T = TypeVar("T")
+
+
+def _cached(table: dict[K, T], key: K, make: Callable[[K], T]) -> T:
+    found = table.get(key)
+    if found is None:
+        if len(table) >= _TERMS_MAX:
+            table.clear()
+        found = table[key] = make(key)
+    return found
 
 
 def records_query(agent: URIRef | None = None, subject: URIRef | None = None) -> str:

@@ -50,7 +50,7 @@ from kb.backend import (
     Row,
     capped,
     one_line,
-    ox_quad,
+    ox_quads,
     ox_value,
     quad_text,
     raw_result,
@@ -341,7 +341,7 @@ class SparqlBackend:
         return ["subject", "predicate", "object"], triples
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
-        self._write([ox_quad(*q) for q in remove], [ox_quad(*q) for q in add])
+        self._write(ox_quads(remove), ox_quads(add))
 
     def compact(self) -> None:
         """Nothing to do here: the server manages its own storage."""

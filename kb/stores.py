@@ -46,7 +46,7 @@ from kb.backend import (
     Row,
     capped,
     one_line,
-    ox_quad,
+    ox_quads,
     ox_value,
     quad_text,
     raw_result,
@@ -316,8 +316,8 @@ class OxigraphBackend:
 
     def apply(self, remove: Iterable[Quad], add: Iterable[Quad]) -> None:
         remove = list(remove)
-        removed = [ox_quad(s, p, o, g) for s, p, o, g in remove]
-        added = [ox_quad(s, p, o, g) for s, p, o, g in add]
+        removed = ox_quads(remove)
+        added = ox_quads(add)
         if not removed:
             if added:
                 self._store.extend(added)  # one transaction

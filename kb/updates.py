@@ -84,18 +84,44 @@ def with_digest(
     pairs = frozenset(pairs)
     if known and len(current) == len(pairs) + 1:
         extra = current - pairs
-        if len(extra) == 1 and next(iter(extra))[0] == DIGEST:
+        if len(extra) == 1 and next(iter(extra))[0] in _DIGEST_ONLY:
             return current
-    kept = {pair for pair in pairs if pair[0] != DIGEST}
-    lines = sorted(f"<{p}> <{o}>" for p, o in kept if p in compared)
-    if lines and known:
-        digest = hashlib.blake2b("\n".join(lines).encode(), digest_size=16).hexdigest()
-        kept.add((DIGEST, URIRef(DIGEST_PREFIX + digest)))
+    kept = {pair for pair in pairs if pair[0] not in _DIGEST_ONLY}
+    if known:
+        facts = frozenset(pair for pair in kept if pair[0] in compared)
+        if facts:
+            kept.add(_digest_pair(facts))
     return frozenset(kept)
+
+
+_DIGEST_ONLY = frozenset({DIGEST})
+"""Membership in a set compares hashes first: cheaper than rdflib's ``==`` for each pair."""
+_DIGESTS: dict[frozenset[Pair], Pair] = {}
+_DIGESTS_MAX = 16_384
+
+
+def _digest_pair(facts: frozenset[Pair]) -> Pair:
+    """The digest pair of a subject's compared facts (`with_digest`), worked out once per set
+    of facts (the table is emptied when it holds `_DIGESTS_MAX`): the perception loop and a
+    simulator's world resets bring the same few states of each subject back over and over.
+    The digest depends on the facts' text alone, so a remembered one is the one the hash
+    would give; and the same pair object each time lets the mirror and the store's
+    conversion find it by identity."""
+    found = _DIGESTS.get(facts)
+    if found is None:
+        lines = sorted(f"<{p}> <{o}>" for p, o in facts)
+        digest = hashlib.blake2b("\n".join(lines).encode(), digest_size=16).hexdigest()
+        found = (DIGEST, URIRef(DIGEST_PREFIX + digest))
+        if len(_DIGESTS) >= _DIGESTS_MAX:
+            _DIGESTS.clear()
+        _DIGESTS[facts] = found
+    return found
 
 
 def check_step(step: object) -> int:
     """A valid step number (numpy integers accepted, bools not)."""
+    if type(step) is int and step >= 0:  # the usual case, without the Protocol check
+        return step
     if isinstance(step, bool) or not isinstance(step, SupportsIndex):
         raise KnowledgeBaseError(f"step must be a non-negative integer, got {step!r}")
     value = operator.index(step)
@@ -249,9 +275,21 @@ def _subject_term(subject: URIRef, pairs: frozenset[Pair]) -> int:
     """A subject's share of its graph's digest: a 128-bit hash of the subject and its own
     digest (0 without compared facts). The shares of a graph's subjects are XORed, so a
     change of one subject updates the graph's digest in O(1); the subject is part of the
-    hash so that two subjects swapping their facts change it too."""
+    hash so that two subjects swapping their facts change it too. Remembered per (subject,
+    digest) in `_TERMS`: a pure function of their text."""
     for predicate, digest in pairs:
-        if predicate == DIGEST:
-            text = f"{subject} {digest}".encode()
-            return int.from_bytes(hashlib.blake2b(text, digest_size=16).digest(), "big")
+        if predicate in _DIGEST_ONLY:
+            key = (subject, digest)
+            term = _TERMS.get(key)
+            if term is None:
+                text = f"{subject} {digest}".encode()
+                term = int.from_bytes(hashlib.blake2b(text, digest_size=16).digest(), "big")
+                if len(_TERMS) >= _DIGESTS_MAX:
+                    _TERMS.clear()
+                _TERMS[key] = term
+            return term
     return 0
+
+
+_TERMS: dict[tuple[URIRef, URIRef], int] = {}
+"""`_subject_term` of (subject, digest), each hashed once (emptied like `_DIGESTS`)."""
