@@ -204,20 +204,42 @@ def ox_quads(quads: Iterable[Quad]) -> list[ox.Quad]:
     when it holds `_QUADS_MAX` quads (provenance records bring new ones all the time), so it
     stays within a few megabytes.
     """
-    table = _QUADS
+    table, terms = _QUADS, _TERMS
     found: list[ox.Quad] = []
     append = found.append
     for quad in quads:
         converted = table.get(quad)
         if converted is None:
-            converted = ox_quad(*quad)
-            obj = quad[2]
-            if not (isinstance(obj, Literal) and obj.language):
+            s, p, o, g = quad
+            ps = terms.get(p)
+            if type(ps) is not ox.NamedNode:
+                ps = _ox_iri(p)
+            os = terms.get(o)
+            if os is None:
+                os = to_ox(o) if isinstance(o, Literal) else _resource(o)
+            converted = ox.Quad(terms.get(s) or _resource(s), ps, os,
+                                terms.get(g) or _resource(g))
+            if not (isinstance(o, Literal) and o.language):
                 if len(table) >= _QUADS_MAX:
                     table.clear()
                 table[quad] = converted
         append(converted)
     return found
+
+
+_TERMS: dict[Node, ox.NamedNode | ox.BlankNode] = {}
+"""The Oxigraph IRI or blank node of an rdflib one, found by the rdflib term itself: the write
+path hands over the same term objects again and again, so the lookup is by identity, without
+copying the text as `_named` does. Emptied like `_NAMED`."""
+
+
+def _resource(term: Node) -> ox.NamedNode | ox.BlankNode:
+    """`_ox_resource`, remembered in `_TERMS`."""
+    node = _ox_resource(term)
+    if len(_TERMS) >= _NAMED_MAX:
+        _TERMS.clear()
+    _TERMS[term] = node
+    return node
 
 
 def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
