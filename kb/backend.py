@@ -211,14 +211,15 @@ def ox_quads(quads: Iterable[Quad]) -> list[ox.Quad]:
         converted = table.get(quad)
         if converted is None:
             s, p, o, g = quad
-            ps = terms.get(p)
-            if type(ps) is not ox.NamedNode:
-                ps = _ox_iri(p)
-            os = terms.get(o)
-            if os is None:
-                os = to_ox(o) if isinstance(o, Literal) else _resource(o)
-            converted = ox.Quad(terms.get(s) or _resource(s), ps, os,
-                                terms.get(g) or _resource(g))
+            subject, graph = terms.get(s), terms.get(g)
+            predicate = terms.get(p)
+            if type(predicate) is not ox.NamedNode:
+                predicate = _ox_iri(p)
+            obj: OxTerm | None = terms.get(o)
+            if obj is None:
+                obj = to_ox(o) if isinstance(o, Literal) else _resource(o)
+            converted = ox.Quad(_resource(s) if subject is None else subject, predicate, obj,
+                                _resource(g) if graph is None else graph)
             if not (isinstance(o, Literal) and o.language):
                 if len(table) >= _QUADS_MAX:
                     table.clear()
