@@ -74,6 +74,7 @@ from kb.updates import (
     FactsInput,
     GraphMirror,
     Pair,
+    Resolved,
     check_cause,
     check_step,
     resolve_facts,
@@ -155,6 +156,8 @@ class KnowledgeBase:
         self._categories: dict[str, Kind | None] = {}
         self._graph_agents: tuple[Names, int, dict[URIRef, URIRef]] | None = None
         self._human_graphs: dict[str, URIRef] = {}
+        self._resolved: dict[tuple[str, str], Resolved] = {}
+        self._resolved_for: tuple[Names, int] | None = None
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
@@ -658,7 +661,7 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
-            desired = resolve_facts(facts, self._names, self._domain)
+            desired = self._resolve(facts)
             changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, step, "")
         self._deliver()
         return changed
@@ -717,7 +720,7 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
-            desired = resolve_facts(facts, self._names, self._domain)
+            desired = self._resolve(facts)
             changed, notes = self._write(human, self._human_graph(human.name), desired, how,
                                          step, cause)
         self._notify(notes)
@@ -954,6 +957,17 @@ class KnowledgeBase:
             return entry, self._human_graph(entry.name)
         known = [e.name for e in self._names if e.agent]
         raise UnknownNameError("agent", str(agent), known)
+
+    def _resolve(self, facts: FactsInput) -> dict[URIRef, frozenset[Pair]]:
+        """`kb.updates.resolve_facts` with this knowledge base's memo of resolved items, kept
+        while the registry of names is the same and no declaration came (one may refine or
+        add a name)."""
+        state = (self._names, self._declarations)
+        if self._resolved_for is None or self._resolved_for[0] is not state[0] \
+                or self._resolved_for[1] != state[1]:
+            self._resolved.clear()
+            self._resolved_for = state
+        return resolve_facts(facts, self._names, self._domain, self._resolved)
 
     def _human_graph(self, name: str) -> URIRef:
         """A human's graph IRI, the same object every time: the write path's dictionaries and

@@ -137,8 +137,15 @@ def check_cause(cause: object) -> str:
     return cause
 
 
+Resolved = tuple[Pair, str | None, str]
+"""A resolved ``(relation, object)`` item: its pair, the relation's name when it is
+functional, the object's name."""
+_RESOLVED_MAX = 8192
+
+
 def resolve_facts(
-    facts: FactsInput, names: Names, domain: Domain
+    facts: FactsInput, names: Names, domain: Domain,
+    memo: dict[tuple[str, str], Resolved] | None = None,
 ) -> dict[URIRef, frozenset[Pair]]:
     """Resolves ``{subject: facts}`` into the pairs to assert, validating everything first so
     that an error leaves the store untouched: known subjects, relations and objects, one value
@@ -147,6 +154,9 @@ def resolve_facts(
 
     On the perception path (the reasoner calls it for every human many times a second):
     exact names are plain dictionary hits; only unusual spellings go through resolution.
+    ``memo`` (the caller's, emptied whenever a name may have changed) keeps each valid item's
+    resolution, so the next time the item is one lookup, and the same pair object (which the
+    later steps then find by identity).
     """
     if not isinstance(facts, Mapping):
         raise KnowledgeBaseError(f"facts must be a mapping subject -> facts, got {facts!r}")
@@ -158,20 +168,38 @@ def resolve_facts(
         pairs: set[Pair] = set()
         functional: dict[str, URIRef] = {}
         for item in items:
-            if isinstance(item, str) or len(item) != 2:
-                raise KnowledgeBaseError(
-                    f"facts of {subject.name}: expected (relation, object) pairs, got {item!r}"
-                )
-            relation_name, obj_name = item
-            relation = relations.get(relation_name) or domain.relation(relation_name)
-            obj = names.get(obj_name) or names.resolve(obj_name, f"object of {relation.name}")
-            if relation.functional:
-                if functional.setdefault(relation.name, obj.iri) != obj.iri:
+            found = None
+            if memo is not None:
+                try:
+                    found = memo.get(item)
+                except TypeError:  # unhashable: not a valid item, said below
+                    pass
+            if found is None:
+                if isinstance(item, str) or len(item) != 2:
                     raise KnowledgeBaseError(
-                        f"facts of {subject.name}: {relation.name} is functional: got "
-                        f"{names.name_of(str(functional[relation.name]))} and {obj.name}"
+                        f"facts of {subject.name}: expected (relation, object) pairs, got "
+                        f"{item!r}"
                     )
-            pairs.add((relation.iri, obj.iri))
+                relation_name, obj_name = item
+                relation = relations.get(relation_name) or domain.relation(relation_name)
+                obj = names.get(obj_name) or names.resolve(obj_name,
+                                                            f"object of {relation.name}")
+                found = ((relation.iri, obj.iri),
+                         relation.name if relation.functional else None, obj.name)
+                if memo is not None and type(item) is tuple:
+                    if len(memo) >= _RESOLVED_MAX:
+                        memo.clear()
+                    memo[item] = found
+            pair, functional_name, name = found
+            if functional_name is not None:
+                iri = pair[1]
+                known = functional.setdefault(functional_name, iri)
+                if known is not iri and known != iri:
+                    raise KnowledgeBaseError(
+                        f"facts of {subject.name}: {functional_name} is functional: got "
+                        f"{names.name_of(str(known))} and {name}"
+                    )
+            pairs.add(pair)
         desired[subject.iri] = frozenset(pairs)
     return desired
 

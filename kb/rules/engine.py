@@ -374,6 +374,11 @@ class RuleEngine:
     def _derivation(self, state: _State, view: _View, triple: Triple) -> Support | None:
         for entry in self.program.producers(triple):
             rule = entry.rule
+            if entry.direct is not None:  # one premise, one membership test (no join)
+                for premise in _heads(entry.direct, triple):
+                    if premise != triple and premise in view:
+                        return Support(rule, (premise,), self._time(state, premise))
+                continue
             for binding in _firings(entry, triple, view):
                 premises = tuple(instantiate(a, binding) for a in rule.body)
                 if triple in premises:

@@ -50,6 +50,8 @@ class Step:
     that always succeeds (a variable subject, a constant or other variable object): the head
     atoms as (subject source, predicate, object source), so that the triple's conclusions are
     built without a binding (most OWL axioms are such rules: ``isOn subPropertyOf isAt``).
+    For a producer of such a rule whose head binds the body's variables (`_inverse`): the
+    body atom the same way, the one premise that can derive the head triple.
     """
 
     rule: Rule
@@ -75,6 +77,23 @@ def _direct(rule: Rule, atom: Atom) -> tuple[tuple[Source, URIRef, Source], ...]
             return None
         heads.append((hs, head.predicate, ho))
     return tuple(heads)
+
+
+def _inverse(rule: Rule, head: Atom) -> tuple[tuple[Source, URIRef, Source], ...] | None:
+    """`Step.direct` of a producer: for a rule of one body atom and no comparison, whose head
+    atom binds every variable of the body (a variable subject, a constant or other variable
+    object), the body triple built from the head triple's positions. Binding the head then
+    always succeeds, and the join is one membership test of that triple."""
+    s, o = head.subject, head.object
+    if len(rule.body) != 1 or rule.tests or not isinstance(s, Var) or s == o:
+        return None
+    where = {s.name: 0, **({o.name: 2} if isinstance(o, Var) else {})}
+    body = rule.body[0]
+    subject = where.get(body.subject.name) if isinstance(body.subject, Var) else body.subject
+    obj = where.get(body.object.name) if isinstance(body.object, Var) else body.object
+    if subject is None or obj is None:
+        return None
+    return ((subject, body.predicate, obj),)
 
 
 def _order(atoms: Iterable[Atom], known: set[str]) -> tuple[Atom, ...]:
@@ -112,7 +131,8 @@ class Program:
                 step = Step(rule, atom, _order(rest, set(atom.variables())), _direct(rule, atom))
                 self._triggers.setdefault(_key(atom), []).append(step)
             for atom in rule.head:
-                step = Step(rule, atom, _order(rule.body, set(atom.variables())))
+                step = Step(rule, atom, _order(rule.body, set(atom.variables())),
+                            _inverse(rule, atom))
                 self._producers.setdefault(_key(atom), []).append(step)
         self.reads = frozenset(p for p, _ in self._triggers)
         self.writes = frozenset(p for p, _ in self._producers)
@@ -229,9 +249,9 @@ def bind(atom: Atom, triple: Triple, binding: Binding | None = None) -> Binding 
             known = found.get(term.name)
             if known is None:
                 found[term.name] = value
-            elif known != value:
+            elif known is not value and known != value:
                 return None
-        elif term != value:
+        elif term is not value and term != value:  # identity first: rdflib's == is Python
             return None
     return found
 
