@@ -270,7 +270,7 @@ class RuleEngine:
                 state.drop_derived(triple)
         new = self._insert(state, view, seeds)
         index = state.index
-        removed_net = tuple(sorted(t for t in gone if t not in index))
+        removed_net = tuple(_ordered([t for t in gone if t not in index]))
         added_net = tuple(t for t in [*seeds, *new] if t not in gone)
         touched = [*gone, *new, *new_base, *gone_base]
         return Change(added_net, removed_net, _subjects(touched))
@@ -363,7 +363,7 @@ class RuleEngine:
     def _rederive(self, state: _State, view: _View, gone: set[Triple]) -> list[Triple]:
         """The over-deleted triples still derivable in one step from what is left."""
         back: list[Triple] = []
-        for triple in sorted(gone):
+        for triple in _ordered(list(gone)):
             support = self._derivation(state, view, triple)
             if support is not None and relates_individuals(triple):
                 state.index.add(triple)
@@ -404,6 +404,23 @@ def _heads(direct: tuple[tuple[Source, URIRef, Source], ...], fact: Triple) -> I
     """The conclusions of a one-atom rule (`Step.direct`) from the triple it matched."""
     for s, p, o in direct:
         yield (fact[s] if isinstance(s, int) else s, p, fact[o] if isinstance(o, int) else o)
+
+
+def _ordered(triples: list[Triple]) -> list[Triple]:
+    """The triples sorted as ``sorted`` sorts them; when every term is an IRI (an agent
+    graph's triples), by their text instead, in C: rdflib orders two IRIs by their text, so
+    the order is the same, without its Python-level ``__eq__``/``__lt__`` per comparison."""
+    if len(triples) > 1:
+        if all(type(s) is URIRef and type(p) is URIRef and type(o) is URIRef
+               for s, p, o in triples):
+            triples.sort(key=_text)
+        else:
+            triples.sort()
+    return triples
+
+
+def _text(triple: Triple) -> tuple[str, str, str]:
+    return str(triple[0]), str(triple[1]), str(triple[2])
 
 
 def _subjects(triples: Iterable[Triple]) -> tuple[URIRef, ...]:

@@ -136,14 +136,17 @@ class Program:
                 self._producers.setdefault(_key(atom), []).append(step)
         self.reads = frozenset(p for p, _ in self._triggers)
         self.writes = frozenset(p for p, _ in self._producers)
+        self._by_predicate = (_by_predicate(self._triggers), _by_predicate(self._producers))
 
     def triggers(self, triple: Triple) -> list[Step]:
         """The compiled body atoms a triple can match (its predicate, and object if constant)."""
-        return _lookup(self._triggers, triple)
+        found = self._by_predicate[0].get(triple[1], _NONE)
+        return _lookup(self._triggers, triple) if found is None else found
 
     def producers(self, triple: Triple) -> list[Step]:
         """The compiled head atoms that can derive a triple."""
-        return _lookup(self._producers, triple)
+        found = self._by_predicate[1].get(triple[1], _NONE)
+        return _lookup(self._producers, triple) if found is None else found
 
     def dynamic(self, spatial: Iterable[URIRef]) -> frozenset[URIRef]:
         """The dynamic properties: the spatial ones, and those a rule derives from them.
@@ -227,6 +230,23 @@ _X, _Y = Var("x"), Var("y")
 
 def _key(atom: Atom) -> tuple[URIRef, Node | None]:
     return (atom.predicate, None if isinstance(atom.object, Var) else atom.object)
+
+
+_NONE: list[Step] = []
+
+
+def _by_predicate(table: dict[tuple[URIRef, Node | None], list[Step]]
+                  ) -> dict[Node, list[Step] | None]:
+    """Per predicate of ``table``, its steps when none of them names a constant object (the
+    same for every triple of the predicate: one lookup instead of `_lookup`'s two), None when
+    some do (`_lookup` then picks by the object). A predicate not in it has no step."""
+    found: dict[Node, list[Step] | None] = {}
+    for p, o in table:
+        if o is not None:
+            found[p] = None
+        elif p not in found:
+            found[p] = table[(p, None)]
+    return found
 
 
 def _lookup(table: dict[tuple[URIRef, Node | None], list[Step]], triple: Triple) -> list[Step]:
