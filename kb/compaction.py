@@ -29,10 +29,8 @@ changes no answer.
 from __future__ import annotations
 
 import time
-from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from operator import itemgetter
 
 from rdflib.term import Node
 
@@ -79,15 +77,16 @@ class Compaction:
         config = self.config
         if config is None:
             return
-        counts = Counter(map(itemgetter(0), removed))  # counted in C
-        if not counts:
-            return
         by_subject, worst, count = self._by_subject, 0, 0
-        for subject, n in counts.items():
-            seen = by_subject[subject] = by_subject.get(subject, 0) + n
+        get = by_subject.get
+        for quad in removed:
+            subject = quad[0]
+            seen = by_subject[subject] = get(subject, 0) + 1
             if seen > worst:
                 worst = seen
-            count += n
+            count += 1
+        if not count:
+            return
         self.stats.deletions += count
         if self.stats.deletions >= self._budget or worst >= config.deletions_per_subject:
             self._run()
