@@ -92,6 +92,9 @@ from ontology.vocabulary import (
 )
 
 _MATCH_CACHE_SIZE = 1024
+_ROBOT_GRAPH = frozenset({GRAPH_ROBOT})
+"""Tested by membership on the write path: hashes differ for a human's graph, so no rdflib
+``==`` (a Python call) is made."""
 _COMPACT_AFTER = 20_000
 """Quads removed (since the last compaction) after which `rewind_provenance` compacts the
 store (`kb.stores.Backend.compact`): a copy of the live quads every few hundred dialogues."""
@@ -584,7 +587,7 @@ class KnowledgeBase:
         graph only when she asserted a compared fact about it (``asserted``: its asserted
         pairs): only then does she hold a belief about it, whatever else she derives."""
         compared = self._compared
-        known = graph == GRAPH_ROBOT or any(p in compared for p, _ in asserted)
+        known = graph in _ROBOT_GRAPH or any(p in compared for p, _ in asserted)
         return with_digest(pairs, compared, current, known=known)
 
     def _commit(self, plan: Plan, diff: Diff, step: int) -> None:
@@ -592,7 +595,7 @@ class KnowledgeBase:
         subscriptions' events (delivered by `_deliver` once the lock is released)."""
         self._derivations.commit(plan)
         self._mirror.commit(diff)
-        if plan.graph == GRAPH_ROBOT:
+        if plan.graph in _ROBOT_GRAPH:
             self._divergence_view.touch_all(diff.changed)
         else:
             self._divergence_view.touch(plan.graph, diff.changed)
