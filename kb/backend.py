@@ -215,12 +215,14 @@ def ox_quads(quads: Iterable[Quad]) -> list[ox.Quad]:
             predicate = terms.get(p)
             if type(predicate) is not ox.NamedNode:
                 predicate = _ox_iri(p)
+            # `type() is` first: a negative isinstance against rdflib's ABCs costs a microsecond
+            iri = type(o) is URIRef
             obj: OxTerm | None = terms.get(o)
             if obj is None:
-                obj = to_ox(o) if isinstance(o, Literal) else _resource(o)
+                obj = _resource(o) if iri or not isinstance(o, Literal) else to_ox(o)
             converted = ox.Quad(_resource(s) if subject is None else subject, predicate, obj,
                                 _resource(g) if graph is None else graph)
-            if not (isinstance(o, Literal) and o.language):
+            if iri or not (isinstance(o, Literal) and o.language):
                 if len(table) >= _QUADS_MAX:
                     table.clear()
                 table[quad] = converted
