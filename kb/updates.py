@@ -164,7 +164,8 @@ def resolve_facts(
     desired: dict[URIRef, frozenset[Pair]] = {}
     for subject_name, raw in facts.items():
         subject = names.get(subject_name) or names.resolve(subject_name, "subject")
-        items = raw.items() if isinstance(raw, Mapping) else raw
+        # a list first: a negative isinstance against the Mapping ABC costs a microsecond
+        items = raw if type(raw) is list else raw.items() if isinstance(raw, Mapping) else raw
         pairs: set[Pair] = set()
         functional: dict[str, URIRef] = {}
         for item in items:
