@@ -36,10 +36,16 @@ Cases:
   start, at the end and at their worst (sampled every 1000 rewrites), without compaction, with
   the default compaction in memory, and on disk (``optimize()``); what the compactions cost
   (``compaction_share``: their time over the time of the rewrites, compactions included).
+- ``write_session`` (`write_session`): the write path of a simulated session on 100 objects
+  and 3 humans: from one world, each dialogue the robot moves three objects, every human sees
+  them, one is told where one is and one withdraws a belief, then the world is reset (facts
+  put back, records rewound), as a simulator does; CPU time per write call, with the write
+  path's tables (`kb.backend.ox_quads`, the digests of `kb.updates`, the record terms of
+  `kb.provenance`, the resolved items) and with every table keeping nothing.
 - ``sparql_store`` (`sparql_store`): the cases above on the ``"sparql"`` store against a real
   ``oxigraph serve`` (skipped when the command is missing), beside the embedded store.
 
-Usage: ``python benchmarks/bench_kb.py [--quick] [--case long_session|sparql_store]``
+Usage: ``python benchmarks/bench_kb.py [--quick] [--case long_session|sparql_store|write_session]``
 """
 
 from __future__ import annotations
@@ -340,6 +346,88 @@ def long_session(
     return row
 
 
+class _Forgetful(dict):
+    """A table that keeps nothing: every lookup misses, as if the table were not there."""
+
+    def __setitem__(self, key: object, value: object) -> None:
+        pass
+
+
+WRITE_TABLES = (("kb.backend", "_QUADS"), ("kb.backend", "_TERMS"), ("kb.updates", "_DIGESTS"),
+                ("kb.updates", "_TERMS"), ("kb.provenance", "_NODES"),
+                ("kb.provenance", "_STEPS"), ("kb.provenance", "_CAUSES"))
+
+
+def write_session(remember: bool, objects: int, humans: int, dialogues: int) -> dict:
+    """The write path of a simulated session (see the module docstring); one JSON row.
+
+    ``remember`` False swaps every table of the write path (`WRITE_TABLES`, and the knowledge
+    base's resolved items) for one that keeps nothing: the same writes, everything worked out
+    each time."""
+    import importlib
+
+    saved = {}
+    for module, name in WRITE_TABLES:
+        table = getattr(importlib.import_module(module), name, None)
+        if table is None:  # an older checkout (run with its code to compare): no such table
+            continue
+        saved[(module, name)] = table
+        table.clear()
+        if not remember:
+            setattr(importlib.import_module(module), name, _Forgetful())
+    try:
+        kb, world = build("oxigraph", objects, humans)
+        if not remember:
+            kb._resolved = _Forgetful()  # noqa: SLF001 - the benchmark's switch
+        rng = np.random.default_rng(11)
+        tables = len(world.tables)
+        start = {o: world.facts(o, world.place[o]) for o in world.objects}
+        mark = kb.provenance_mark()
+        cpu, calls = 0.0, 0
+        for dialogue in range(dialogues):
+            picked = [world.objects[int(i)] for i in rng.choice(objects, size=3, replace=False)]
+            moved = {o: world.facts(o, (world.place[o] + 1 + dialogue % 2) % tables)
+                     for o in picked}
+            begin = time.process_time()
+            kb.update_robot(moved, step=10, cause="the robot moved them")
+            for h in world.humans:
+                kb.perceive(h, moved, step=11, cause="she saw them")
+            kb.inform(world.humans[0], picked[0], step=12, cause="the robot said so")
+            kb.withdraw(world.humans[-1], picked[1], step=13, cause="not there")
+            kb.update_robot({o: start[o] for o in picked}, step=14, cause="reset")
+            for h in world.humans:
+                kb.inject(h, {o: start[o] for o in picked}, step=14, cause="reset")
+            kb.rewind_provenance(mark)
+            cpu += time.process_time() - begin
+            calls += 4 + 2 * len(world.humans)
+        kb.close()
+    finally:
+        for (module, name), table in saved.items():
+            setattr(importlib.import_module(module), name, table)
+    return {"name": "write_session", "tables": remember, "objects": objects, "humans": humans,
+            "dialogues": dialogues, "write_calls": calls,
+            "cpu_ms_per_write": round(cpu / calls * 1e3, 4)}
+
+
+def run_write_session(quick: bool) -> list[dict]:
+    """Both variants, interleaved (each three times), so that they see the same load."""
+    rows = []
+    for _ in range(3):
+        for remember in (True, False):
+            row = write_session(remember, 100, 3, 100 if quick else 400)
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    return rows
+
+
+def write_session_summary(rows: list[dict]) -> dict:
+    best = {flag: min(r["cpu_ms_per_write"] for r in rows if r["tables"] is flag)
+            for flag in (True, False)}
+    return {"name": "write_session_summary", "cpu_ms_per_write": best[True],
+            "without_tables_cpu_ms_per_write": best[False],
+            "speedup": round(best[False] / best[True], 2)}
+
+
 def run_long_session(quick: bool) -> list[dict]:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -399,11 +487,14 @@ def run_sparql_store(quick: bool) -> list[dict]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes and few runs (CI)")
-    parser.add_argument("--case", choices=["long_session", "sparql_store"],
+    parser.add_argument("--case", choices=["long_session", "sparql_store", "write_session"],
                         help="only this case (the default runs the store comparison)")
     args = parser.parse_args(argv)
     if args.case == "long_session":
         print(json.dumps(long_session_summary(run_long_session(args.quick))), flush=True)
+        return 0
+    if args.case == "write_session":
+        print(json.dumps(write_session_summary(run_write_session(args.quick))), flush=True)
         return 0
     if args.case == "sparql_store":
         print(json.dumps(sparql_summary(run_sparql_store(args.quick))), flush=True)
