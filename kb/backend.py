@@ -187,6 +187,64 @@ def ox_quad(s: Node, p: Node, o: Node, g: Node) -> ox.Quad:
     return ox.Quad(_ox_resource(s), _ox_iri(p), to_ox(o), _ox_resource(g))
 
 
+_QUADS: dict[Quad, ox.Quad] = {}
+_QUADS_MAX = 16_384
+
+
+def ox_quads(quads: Iterable[Quad]) -> list[ox.Quad]:
+    """The Oxigraph quads of rdflib ones (`ox_quad`), each made once: the perception loop
+    writes and removes the same quads of a world over and over (an object put back where it
+    was, a human seeing again what she saw, a simulator's world reset to the same state), and
+    a lookup of the rdflib tuple costs a quarter of building the quad.
+
+    Valid because an Oxigraph quad is an immutable value that depends only on the four rdflib
+    terms, and the key compares them as rdflib does: same type and same text, and for a
+    literal the same datatype. Quads whose object has a language tag are not kept (rdflib's
+    literal equality ignores the tag's case, which the quad keeps). The table is emptied
+    when it holds `_QUADS_MAX` quads (provenance records bring new ones all the time), so it
+    stays within a few megabytes.
+    """
+    table, terms = _QUADS, _TERMS
+    found: list[ox.Quad] = []
+    append = found.append
+    for quad in quads:
+        converted = table.get(quad)
+        if converted is None:
+            s, p, o, g = quad
+            subject, graph = terms.get(s), terms.get(g)
+            predicate = terms.get(p)
+            if type(predicate) is not ox.NamedNode:
+                predicate = _ox_iri(p)
+            # `type() is` first: a negative isinstance against rdflib's ABCs costs a microsecond
+            iri = type(o) is URIRef
+            obj: OxTerm | None = terms.get(o)
+            if obj is None:
+                obj = _resource(o) if iri or not isinstance(o, Literal) else to_ox(o)
+            converted = ox.Quad(_resource(s) if subject is None else subject, predicate, obj,
+                                _resource(g) if graph is None else graph)
+            if iri or not (isinstance(o, Literal) and o.language):
+                if len(table) >= _QUADS_MAX:
+                    table.clear()
+                table[quad] = converted
+        append(converted)
+    return found
+
+
+_TERMS: dict[Node, ox.NamedNode | ox.BlankNode] = {}
+"""The Oxigraph IRI or blank node of an rdflib one, found by the rdflib term itself: the write
+path hands over the same term objects again and again, so the lookup is by identity, without
+copying the text as `_named` does. Emptied like `_NAMED`."""
+
+
+def _resource(term: Node) -> ox.NamedNode | ox.BlankNode:
+    """`_ox_resource`, remembered in `_TERMS`."""
+    node = _ox_resource(term)
+    if len(_TERMS) >= _NAMED_MAX:
+        _TERMS.clear()
+    _TERMS[term] = node
+    return node
+
+
 def _ox_resource(term: Node) -> ox.NamedNode | ox.BlankNode:
     if isinstance(term, URIRef):
         return _named(str(term))

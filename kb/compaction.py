@@ -78,9 +78,12 @@ class Compaction:
         if config is None:
             return
         by_subject, worst, count = self._by_subject, 0, 0
-        for subject, _, _, _ in removed:
-            seen = by_subject[subject] = by_subject.get(subject, 0) + 1
-            worst = max(worst, seen)
+        get = by_subject.get
+        for quad in removed:
+            subject = quad[0]
+            seen = by_subject[subject] = get(subject, 0) + 1
+            if seen > worst:
+                worst = seen
             count += 1
         if not count:
             return

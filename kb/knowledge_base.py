@@ -74,6 +74,7 @@ from kb.updates import (
     FactsInput,
     GraphMirror,
     Pair,
+    Resolved,
     check_cause,
     check_step,
     resolve_facts,
@@ -91,6 +92,9 @@ from ontology.vocabulary import (
 )
 
 _MATCH_CACHE_SIZE = 1024
+_ROBOT_GRAPH = frozenset({GRAPH_ROBOT})
+"""Tested by membership on the write path: hashes differ for a human's graph, so no rdflib
+``==`` (a Python call) is made."""
 _COMPACT_AFTER = 20_000
 """Quads removed (since the last compaction) after which `rewind_provenance` compacts the
 store (`kb.stores.Backend.compact`): a copy of the live quads every few hundred dialogues."""
@@ -154,6 +158,9 @@ class KnowledgeBase:
         self._match_cache: dict[tuple[Description, URIRef, URIRef | None], str] = {}
         self._categories: dict[str, Kind | None] = {}
         self._graph_agents: tuple[Names, int, dict[URIRef, URIRef]] | None = None
+        self._human_graphs: dict[str, URIRef] = {}
+        self._resolved: dict[tuple[str, str], Resolved] = {}
+        self._resolved_for: tuple[Names, int] | None = None
         self._divergence_cache: dict[tuple[str, ...], str] = {}
         self._divergence_view = DivergenceView(self._to_divergences)
         relations = list(domain.relations.values())
@@ -273,7 +280,7 @@ class KnowledgeBase:
             return cached[2]
         robots = names.agents(ROBOT)
         found = {GRAPH_ROBOT: robots[0].iri} if robots else {}
-        found.update({agent_graph(e.name): e.iri for e in names.agents(HUMAN)})
+        found.update({self._human_graph(e.name): e.iri for e in names.agents(HUMAN)})
         self._graph_agents = (names, names.agent_version, found)
         return found
 
@@ -533,7 +540,7 @@ class KnowledgeBase:
     def _add_agent(self, name: str, kind: str, labels: str | Iterable[str]) -> None:
         with self._lock:
             entry, quads = self._catalog.declare_agent(name, kind, labels)
-            graph = GRAPH_ROBOT if kind == ROBOT else agent_graph(entry.name)
+            graph = GRAPH_ROBOT if kind == ROBOT else self._human_graph(entry.name)
             if graph not in self._derivations.engine.graphs():
                 self._derivations.load(graph, {}, {})
             self._names.add(entry)
@@ -580,7 +587,7 @@ class KnowledgeBase:
         graph only when she asserted a compared fact about it (``asserted``: its asserted
         pairs): only then does she hold a belief about it, whatever else she derives."""
         compared = self._compared
-        known = graph == GRAPH_ROBOT or any(p in compared for p, _ in asserted)
+        known = graph in _ROBOT_GRAPH or any(p in compared for p, _ in asserted)
         return with_digest(pairs, compared, current, known=known)
 
     def _commit(self, plan: Plan, diff: Diff, step: int) -> None:
@@ -588,7 +595,7 @@ class KnowledgeBase:
         subscriptions' events (delivered by `_deliver` once the lock is released)."""
         self._derivations.commit(plan)
         self._mirror.commit(diff)
-        if plan.graph == GRAPH_ROBOT:
+        if plan.graph in _ROBOT_GRAPH:
             self._divergence_view.touch_all(diff.changed)
         else:
             self._divergence_view.touch(plan.graph, diff.changed)
@@ -657,7 +664,7 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             robot = self._names.resolve(self.robot, "robot", agent=ROBOT)
-            desired = resolve_facts(facts, self._names, self._domain)
+            desired = self._resolve(facts)
             changed, _ = self._write(robot, GRAPH_ROBOT, desired, None, step, "")
         self._deliver()
         return changed
@@ -701,7 +708,7 @@ class KnowledgeBase:
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
             entry = self._names.resolve(subject, "subject")
-            graph = agent_graph(human.name)
+            graph = self._human_graph(human.name)
             current = self._derivations.asserted(graph, entry.iri)
             new = withdrawn(current, self._spatial)
             changed, notes = self._write(human, graph, {entry.iri: new}, "withdrawn", step, cause)
@@ -716,8 +723,9 @@ class KnowledgeBase:
         check_cause(cause)
         with self._lock:
             human = self._names.resolve(agent, "human", agent=HUMAN)
-            desired = resolve_facts(facts, self._names, self._domain)
-            changed, notes = self._write(human, agent_graph(human.name), desired, how, step, cause)
+            desired = self._resolve(facts)
+            changed, notes = self._write(human, self._human_graph(human.name), desired, how,
+                                         step, cause)
         self._notify(notes)
         return changed
 
@@ -949,9 +957,29 @@ class KnowledgeBase:
         if entry.agent == ROBOT:
             return entry, GRAPH_ROBOT
         if entry.agent == HUMAN:
-            return entry, agent_graph(entry.name)
+            return entry, self._human_graph(entry.name)
         known = [e.name for e in self._names if e.agent]
         raise UnknownNameError("agent", str(agent), known)
+
+    def _resolve(self, facts: FactsInput) -> dict[URIRef, frozenset[Pair]]:
+        """`kb.updates.resolve_facts` with this knowledge base's memo of resolved items, kept
+        while the registry of names is the same and no declaration came (one may refine or
+        add a name)."""
+        state = (self._names, self._declarations)
+        if self._resolved_for is None or self._resolved_for[0] is not state[0] \
+                or self._resolved_for[1] != state[1]:
+            self._resolved.clear()
+            self._resolved_for = state
+        return resolve_facts(facts, self._names, self._domain, self._resolved)
+
+    def _human_graph(self, name: str) -> URIRef:
+        """A human's graph IRI, the same object every time: the write path's dictionaries and
+        the store's conversion (`kb.backend.ox_quads`) then find it by identity, without
+        comparing the text."""
+        graph = self._human_graphs.get(name)
+        if graph is None:
+            graph = self._human_graphs[name] = agent_graph(name)
+        return graph
 
     def _relation_name(self, iri: str) -> str:
         relation = self._relation_by_iri.get(iri)
