@@ -164,7 +164,12 @@ class FactModel:
     def _affected(self, pose: np.ndarray, present: np.ndarray, moved: np.ndarray) -> np.ndarray:
         layout = self.layout
         affected = set(moved.tolist())
-        refer = np.isin(self.support, moved) | np.isin(self.container, moved)
+        # which bodies rest on or are in a moved one: a lookup table indexed by the support and
+        # container ids (-1, none, reads the extra last entry, never marked), not np.isin
+        # (which sorts both arrays every call)
+        mark = np.zeros(len(layout) + 1, dtype=bool)
+        mark[moved] = True
+        refer = mark[self.support] | mark[self.container]
         affected.update(np.flatnonzero(refer).tolist())
         for i in moved.tolist():
             affected.update(self.next_to.get(i, ()))

@@ -103,10 +103,21 @@ _DIRECT_PAIRS = 200_000
 class _HotSoup:
     """The small soup of changed bodies. Building an embree scene for it at every change would
     cost more than intersecting the few rays that come near it directly (Moller-Trumbore,
-    double-sided like embree, vectorised over rays x triangles); when many rays come near a
-    big hot soup, trimesh's intersector is built for it after all."""
+    double-sided like embree); when many rays come near a big hot soup, trimesh's intersector
+    is built for it after all.
 
-    def __init__(self, soup: TriangleSoup, backend: str) -> None:
+    The direct test runs on the (ray, triangle) pairs of the bodies each ray passes near
+    (`RayCaster` finds them with bounding spheres), not on every ray x every triangle: a
+    triangle of a body whose sphere the ray misses, or that begins beyond what the caller
+    looks at, cannot give the hit that decides the line of sight. Each pair's arithmetic is
+    the same einsum and cross products as on the full matrix, element for element, and of
+    several hits at one distance the first triangle wins, as with the full matrix.
+    """
+
+    def __init__(self, soup: TriangleSoup, backend: str, bodies: np.ndarray | None = None
+                 ) -> None:
+        if bodies is None:
+            bodies = np.unique(soup.face_body)
         self.soup = soup
         self.backend = backend
         corners = soup.vertices[soup.faces]
@@ -114,8 +125,18 @@ class _HotSoup:
         self.e1 = corners[:, 1] - self.v0
         self.e2 = corners[:, 2] - self.v0
         self._indexed: _Soup | None = None
+        # the faces of each body (``bodies``: the soup's bodies, sorted), in face order
+        column = np.searchsorted(bodies, soup.face_body)
+        self._by_body = np.argsort(column, kind="stable")
+        counts = np.bincount(column, minlength=len(bodies))
+        self._body_start = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+        self._body_faces = counts.astype(np.int64)
+        self._in_order = bool((np.diff(column) >= 0).all())  # pairs come out sorted by face
 
-    def first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def first(self, origins: np.ndarray, directions: np.ndarray,
+              near: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """First hit of each ray. ``near`` ``(R, B)``: which of the soup's bodies each ray may
+        hit before its limit (None: all)."""
         faces = len(self.v0)
         if len(origins) * faces > _DIRECT_PAIRS:
             if self._indexed is None:
@@ -125,22 +146,44 @@ class _HotSoup:
         dist = np.full(len(origins), np.inf)
         if len(origins) == 0 or faces == 0:
             return body, dist
-        p = np.cross(directions[:, None, :], self.e2[None, :, :])
-        det = np.einsum("rfk,fk->rf", p, self.e1)
+        if near is None:
+            near = np.ones((len(origins), len(self._body_faces)), dtype=bool)
+        ray, column = np.nonzero(near)  # sorted by ray, then body
+        count = self._body_faces[column]
+        ray = np.repeat(ray, count)
+        face = self._by_body[np.repeat(self._body_start[column], count) + _ranks(count)]
+        if not self._in_order:
+            order = np.lexsort((face, ray))
+            ray, face = ray[order], face[order]
+        d = directions[ray]
+        p = np.cross(d, self.e2[face])
+        det = np.einsum("pk,pk->p", p, self.e1[face])
         ok = np.abs(det) > 1e-12
         inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        s = origins[:, None, :] - self.v0[None, :, :]
-        u = np.einsum("rfk,rfk->rf", s, p) * inv
-        q = np.cross(s, self.e1[None, :, :])
-        v = np.einsum("rk,rfk->rf", directions, q) * inv
-        t = np.einsum("fk,rfk->rf", self.e2, q) * inv
+        s = origins[ray] - self.v0[face]
+        u = np.einsum("pk,pk->p", s, p) * inv
+        q = np.cross(s, self.e1[face])
+        v = np.einsum("pk,pk->p", d, q) * inv
+        t = np.einsum("pk,pk->p", self.e2[face], q) * inv
         hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-9)
         t = np.where(hit, t, np.inf)
-        nearest = t.argmin(axis=1)
-        found = np.isfinite(t[np.arange(len(origins)), nearest])
-        body[found] = self.soup.face_body[nearest[found]]
-        dist[found] = t[np.arange(len(origins)), nearest][found]
+        if not len(ray):
+            return body, dist
+        start = np.flatnonzero(np.concatenate([[True], ray[1:] != ray[:-1]]))
+        nearest = np.minimum.reduceat(t, start)
+        per_pair = np.repeat(nearest, np.diff(np.append(start, len(ray))))
+        best = np.flatnonzero((t == per_pair) & np.isfinite(t))  # hits at the least distance
+        first = best[np.concatenate([[True], ray[best][1:] != ray[best][:-1]])] if len(
+            best) else best
+        body[ray[first]] = self.soup.face_body[face[first]]
+        dist[ray[first]] = t[first]
         return body, dist
+
+
+def _ranks(count: np.ndarray) -> np.ndarray:
+    """``0 .. count[i] - 1`` for every i, concatenated."""
+    ranks: np.ndarray = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    return ranks
 
 
 _STEP_PAST_M = 1e-3
@@ -203,11 +246,16 @@ class RayCaster:
 
     def set_hot(self, soup: TriangleSoup, changed: np.ndarray) -> None:
         """The current geometry of the bodies ``changed`` since the cold soup was built."""
-        self._hot = _HotSoup(soup, self.backend)
+        bodies = np.unique(soup.face_body)
+        self._hot = _HotSoup(soup, self.backend, bodies)
+        # each body's box over its triangles' corners (min and max are exact in any order)
+        order = np.argsort(soup.face_body, kind="stable")
+        corners = soup.vertices[soup.faces[order]]  # (F, 3, 3), grouped by body
+        start = np.searchsorted(soup.face_body[order], bodies)
+        lows = np.minimum.reduceat(corners.min(axis=1), start) if len(start) else corners
+        highs = np.maximum.reduceat(corners.max(axis=1), start) if len(start) else corners
         centres, radii = [], []
-        for body in np.unique(soup.face_body):
-            corners = soup.vertices[soup.faces[soup.face_body == body]].reshape(-1, 3)
-            low, high = corners.min(axis=0), corners.max(axis=0)
+        for low, high in zip(lows, highs, strict=True):
             centres.append((low + high) / 2)
             radii.append(np.linalg.norm(high - low) / 2 + 1e-6)
         # read-only: snapshots share them (they are replaced, never changed)
@@ -255,17 +303,24 @@ class RayCaster:
             reach = np.minimum(dist, limit)
             if segments is None:
                 segments = [(k, k + 1) for k in range(len(origins))]
-            near = np.concatenate([
-                start + np.flatnonzero(self._near_hot(origins[start], directions[start:stop],
-                                                      reach[start:stop]))
-                for start, stop in segments] or [np.zeros(0, dtype=int)])
-            b, d = self._hot.first(origins[near], directions[near])
+            near_parts, bodies_parts = [], []
+            for start, stop in segments:
+                bodies_near = self._near_hot(origins[start], directions[start:stop],
+                                             reach[start:stop])
+                rows = bodies_near.any(axis=1)
+                near_parts.append(start + np.flatnonzero(rows))
+                bodies_parts.append(bodies_near[rows])
+            near = np.concatenate(near_parts) if near_parts else np.zeros(0, dtype=int)
+            bodies = (np.vstack(bodies_parts) if bodies_parts
+                      else np.zeros((0, len(self._hot_radii)), dtype=bool))
+            b, d = self._hot.first(origins[near], directions[near], bodies)
             nearer = d < dist[near]
             body[near[nearer]], dist[near[nearer]] = b[nearer], d[nearer]
         return body, dist
 
     def _near_hot(self, eye: np.ndarray, directions: np.ndarray, reach: np.ndarray) -> np.ndarray:
-        """Which rays from ``eye`` pass within a hot body's bounding sphere before ``reach``."""
+        """``(n, H)`` which rays from ``eye`` pass within which hot body's bounding sphere
+        before ``reach``."""
         offset = self._hot_centres - eye
         distance = np.linalg.norm(offset, axis=1)
         inside = distance <= self._hot_radii
@@ -275,5 +330,5 @@ class RayCaster:
         along = directions @ offset.T  # (n, H) distance of closest approach along each ray
         cosine = directions @ unit.T
         ahead = along - self._hot_radii[None, :] <= reach[:, None]
-        near = ((cosine >= cos_cone[None, :]) & ahead) | inside[None, :]
-        return near.any(axis=1)
+        near: np.ndarray = ((cosine >= cos_cone[None, :]) & ahead) | inside[None, :]
+        return near
