@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -44,6 +45,17 @@ class Targets:
     def __len__(self) -> int:
         return len(self.pose)
 
+    @cached_property
+    def centres(self) -> np.ndarray:
+        """``(T, 3)`` the boxes' centres (computed once, whatever the number of viewers)."""
+        return box_centres(self.pose, self.half)
+
+    @cached_property
+    def radius(self) -> np.ndarray:
+        """``(T,)`` the radii of the boxes' bounding spheres."""
+        radius: np.ndarray = np.sqrt((self.half * self.half).sum(axis=1))
+        return radius
+
 
 def gaze_vector(yaw: float, pitch: float) -> np.ndarray:
     """Unit gaze of a head turned by yaw (about z, 0 along +x) and pitch (up positive)."""
@@ -52,29 +64,42 @@ def gaze_vector(yaw: float, pitch: float) -> np.ndarray:
 
 def coarse_cull(viewer: Viewer, targets: Targets) -> np.ndarray:
     """``(T,)`` targets whose bounding sphere may touch the cone within range."""
-    if len(targets) == 0:
-        return np.zeros(0, dtype=bool)
-    centres = box_centres(targets.pose, targets.half)
-    radius = np.linalg.norm(targets.half, axis=1)
-    offset = centres - viewer.eye
-    distance = np.linalg.norm(offset, axis=1)
-    in_range = distance - radius <= viewer.view_range
-    if viewer.half_fov_rad >= np.pi:
-        return in_range
+    return coarse_cull_all([viewer], targets)[0]
+
+
+def coarse_cull_all(viewers: Sequence[Viewer], targets: Targets) -> np.ndarray:
+    """``(V, T)`` per viewer, the targets whose bounding sphere may touch her cone within range.
+
+    A cull only: a target left out has no sample point in the cone and range (the samples lie
+    inside the box, so inside its bounding sphere, and strictly so unless ``sample_shrink`` is
+    1), so rounding here never changes what is seen, only what is looked at."""
+    if len(targets) == 0 or not viewers:
+        return np.zeros((len(viewers), len(targets)), dtype=bool)
+    radius = targets.radius
+    eyes = np.array([v.eye for v in viewers], dtype=float)
+    gazes = np.array([v.gaze for v in viewers], dtype=float)
+    offset = targets.centres[None, :, :] - eyes[:, None, :]  # (V, T, 3)
+    distance = np.sqrt(np.einsum("vtk,vtk->vt", offset, offset))
+    in_range = distance - radius[None, :] <= np.array([v.view_range for v in viewers])[:, None]
+    half_fov = np.array([v.half_fov_rad for v in viewers])
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos = (offset @ viewer.gaze) / distance
+        cos = np.einsum("vtk,vk->vt", offset, gazes) / distance
         angle = np.arccos(np.clip(cos, -1.0, 1.0))
-        spread = np.arcsin(np.clip(radius / np.maximum(distance, 1e-9), 0.0, 1.0))
-    near = distance <= radius
-    return in_range & (near | (angle - spread <= viewer.half_fov_rad))
+        spread = np.arcsin(np.clip(radius[None, :] / np.maximum(distance, 1e-9), 0.0, 1.0))
+    near = distance <= radius[None, :]
+    cone = near | (angle - spread <= half_fov[:, None]) | (half_fov >= np.pi)[:, None]
+    result: np.ndarray = in_range & cone
+    return result
 
 
 @dataclass
-class _Block:
+class _Request:
+    """Viewers looking at the same chosen targets (one `RayBatch.add_views` call)."""
+
+    viewers: list[Viewer]
     targets: Targets
-    chosen: np.ndarray  # target indices with rays
-    first_ray: int
-    mask: np.ndarray  # (len(chosen), S) samples that got a ray
+    chosen: np.ndarray  # target indices that may be seen by one of the viewers
+    points: np.ndarray  # (len(chosen), S, 3) their sample points
 
 
 @dataclass
@@ -86,18 +111,20 @@ class RayBatch:
         shrink: samples at this fraction of the half-extents.
         epsilon: tolerance on the target's entry distance.
         min_fraction: the visible fraction a target needs.
+
+    The requests are only recorded when added: `cast` works out the rays of every (viewer,
+    target, sample point) of all of them in one vectorised pass (the same arithmetic, element
+    for element, as one pass per request: the view cone, the range, the target's entry
+    distance), casts them in one `RayCaster.first_hits` call and counts each block's samples.
     """
 
     unit: np.ndarray
     shrink: float
     epsilon: float
     min_fraction: float
-    blocks: list[_Block] = field(default_factory=list)
-    _origins: list[np.ndarray] = field(default_factory=list)
-    _dirs: list[np.ndarray] = field(default_factory=list)
-    _entry_target: list[np.ndarray] = field(default_factory=list)
-    _target_body: list[np.ndarray] = field(default_factory=list)
-    _count: int = 0
+    _requests: list[_Request] = field(default_factory=list)
+    _blocks: int = 0
+    _count: int | None = 0
 
     def add(self, viewer: Viewer, targets: Targets, only: np.ndarray | None = None,
             points: np.ndarray | None = None) -> int:
@@ -106,18 +133,15 @@ class RayBatch:
 
     def add_views(self, viewers: Sequence[Viewer], targets: Targets,
                   only: np.ndarray | None = None, points: np.ndarray | None = None) -> list[int]:
-        """Queue the rays of several viewers towards the same targets, vectorised over all of
-        them; returns one block handle per viewer.
+        """Queue the rays of several viewers towards the same targets; returns one block handle
+        per viewer (the index of its result in `cast`'s list).
 
         ``points`` ``(T, S, 3)`` are the targets' sample points when the caller caches them;
         ``only`` ``(T,)`` restricts the targets.
         """
         if not viewers:
             return []
-        samples = len(self.unit)
-        pick = np.zeros(len(targets), dtype=bool)
-        for viewer in viewers:  # cheap sphere test first: most targets of a big place are out
-            pick |= coarse_cull(viewer, targets)
+        pick = coarse_cull_all(viewers, targets).any(axis=0)  # most targets of a big place
         if only is not None:
             pick &= only
         chosen = np.flatnonzero(pick)
@@ -126,70 +150,110 @@ class RayBatch:
                                    self.shrink)
         else:
             points = points[chosen]
-        eyes = np.array([v.eye for v in viewers], dtype=float)
-        gazes = np.array([v.gaze for v in viewers], dtype=float)
-        cos_half = np.array([np.cos(v.half_fov_rad) if v.half_fov_rad < np.pi else -2.0
-                             for v in viewers])
-        ranges = np.array([v.view_range for v in viewers])
-        offset = points[None, :, :, :] - eyes[:, None, None, :]
-        distance = np.sqrt(np.einsum("vtsk,vtsk->vts", offset, offset))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            direction = offset / distance[..., None]
-            cosine = np.einsum("vtsk,vk->vts", direction, gazes)
-        mask = (distance <= ranges[:, None, None]) & (distance > 1e-9)
-        mask &= cosine >= cos_half[:, None, None]
-        need = max(int(np.ceil(self.min_fraction * samples - 1e-9)), 1)
-        mask &= (mask.sum(axis=2) >= need)[:, :, None]
-        v_idx, t_idx, s_idx = np.nonzero(mask)
-        if len(v_idx):
-            origins = eyes[v_idx]
-            dirs = direction[v_idx, t_idx, s_idx]
-            dist = distance[v_idx, t_idx, s_idx]
-            target = chosen[t_idx]
-            centres = box_centres(targets.pose[target], targets.half[target])
-            entry = ray_box_entry(origins, dirs, centres, targets.half[target],
-                                  targets.pose[target, 3])
-            self._origins.append(origins)
-            self._dirs.append(dirs)
-            self._entry_target.append(np.minimum(entry, dist))
-            self._target_body.append(targets.body[target])
-        handles = []
-        for k in range(len(viewers)):
-            rows = mask[k].any(axis=1)
-            block = _Block(targets, chosen[rows], self._count, mask[k][rows])
-            self._count += int(block.mask.sum())
-            self.blocks.append(block)
-            handles.append(len(self.blocks) - 1)
+        self._requests.append(_Request(list(viewers), targets, chosen, points))
+        self._count = None
+        handles = list(range(self._blocks, self._blocks + len(viewers)))
+        self._blocks += len(viewers)
         return handles
 
     @property
     def ray_count(self) -> int:
         """Rays queued so far."""
+        if self._count is None:
+            self._count = int(self._rays()[0].sum())
         return self._count
+
+    def _rays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every (viewer, chosen target) pair of every request, viewer by viewer: the mask of
+        its samples that get a ray ``(P, S)``, the pairs' eyes ``(P, 3)``, the directions and
+        distances to the samples ``(P, S, 3)``, ``(P, S)``, and the pair's target ``(P,)``
+        (an index into its request's targets)."""
+        samples = len(self.unit)
+        eyes, gazes, cos_half, ranges, points, target = [], [], [], [], [], []
+        for request in self._requests:
+            count = len(request.chosen)
+            for viewer in request.viewers:
+                eyes.append(np.broadcast_to(viewer.eye, (count, 3)))
+                gazes.append(np.broadcast_to(viewer.gaze, (count, 3)))
+                cos_half.append(np.full(count, np.cos(viewer.half_fov_rad)
+                                        if viewer.half_fov_rad < np.pi else -2.0))
+                ranges.append(np.full(count, float(viewer.view_range)))
+                points.append(request.points)
+                target.append(request.chosen)
+        if not eyes:
+            empty = np.zeros((0, samples, 3))
+            return (np.zeros((0, samples), dtype=bool), np.zeros((0, 3)), empty,
+                    np.zeros((0, samples)), np.zeros(0, dtype=int))
+        eye = np.concatenate(eyes)
+        offset = np.concatenate(points) - eye[:, None, :]
+        distance = np.sqrt(np.einsum("psk,psk->ps", offset, offset))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            direction = offset / distance[..., None]
+            cosine = np.einsum("psk,pk->ps", direction, np.concatenate(gazes))
+        mask = (distance <= np.concatenate(ranges)[:, None]) & (distance > 1e-9)
+        mask &= cosine >= np.concatenate(cos_half)[:, None]
+        need = max(int(np.ceil(self.min_fraction * samples - 1e-9)), 1)
+        mask &= (mask.sum(axis=1) >= need)[:, None]
+        return mask, eye, direction, distance, np.concatenate(target)
 
     def cast(self, caster: RayCaster) -> list[np.ndarray]:
         """Cast everything; per block, a ``(T,)`` bool array: target seen."""
+        mask, eye, direction, distance, target = self._rays()
+        pair, sample = np.nonzero(mask)
+        self._count = len(pair)
+        # each pair's request, for the body, pose and box of its target
+        sizes = [len(r.chosen) * len(r.viewers) for r in self._requests]
+        request_of = np.repeat(np.arange(len(sizes)), sizes)
         if self._count:
-            origins = np.vstack(self._origins)
-            dirs = np.vstack(self._dirs)
-            entry = np.concatenate(self._entry_target)
-            target_body = np.concatenate(self._target_body)
-            segments = [(b.first_ray, b.first_ray + int(b.mask.sum())) for b in self.blocks
-                        if b.mask.any()]
-            body, dist = caster.first_hits(origins, dirs, limit=entry - self.epsilon,
-                                           segments=segments)
-            clear = (body == target_body) | (dist >= entry - self.epsilon)
+            ray_pair = pair
+            origins = eye[ray_pair]
+            dirs = direction[pair, sample]
+            dist = distance[pair, sample]
+            pose = _gather(self._requests, request_of, target, "pose", ray_pair, 4)
+            half = _gather(self._requests, request_of, target, "half", ray_pair, 3)
+            body = _gather(self._requests, request_of, target, "body", ray_pair, 0)
+            centres = box_centres(pose, half)
+            entry = np.minimum(ray_box_entry(origins, dirs, centres, half, pose[:, 3]), dist)
+            # runs of rays from one eye: one viewer's block of one request
+            viewer_of = np.repeat(np.arange(self._blocks), _viewer_sizes(self._requests))
+            block = viewer_of[ray_pair]
+            starts = np.flatnonzero(np.concatenate([[True], block[1:] != block[:-1]]))
+            stops = np.append(starts[1:], len(block))
+            segments = list(zip(starts.tolist(), stops.tolist(), strict=True))
+            hit, hit_dist = caster.first_hits(origins, dirs, limit=entry - self.epsilon,
+                                              segments=segments)
+            clear = (hit == body) | (hit_dist >= entry - self.epsilon)
         else:
             clear = np.zeros(0, dtype=bool)
+        counts = np.zeros(mask.shape, dtype=bool)
+        counts[mask] = clear
+        seen_pair = counts.sum(axis=1) / len(self.unit) >= self.min_fraction - 1e-12
+        any_ray = mask.any(axis=1)
         results = []
-        samples = len(self.unit)
-        for block in self.blocks:
-            seen = np.zeros(len(block.targets), dtype=bool)
-            if len(block.chosen):
-                n = int(block.mask.sum())
-                counts = np.zeros(block.mask.shape, dtype=bool)
-                counts[block.mask] = clear[block.first_ray:block.first_ray + n]
-                fraction = counts.sum(axis=1) / samples
-                seen[block.chosen] = fraction >= self.min_fraction - 1e-12
-            results.append(seen)
+        offset = 0
+        for request in self._requests:
+            count = len(request.chosen)
+            for _ in request.viewers:
+                seen = np.zeros(len(request.targets), dtype=bool)
+                rows = any_ray[offset:offset + count]
+                seen[request.chosen[rows]] = seen_pair[offset:offset + count][rows]
+                results.append(seen)
+                offset += count
         return results
+
+
+def _viewer_sizes(requests: Sequence[_Request]) -> list[int]:
+    return [len(r.chosen) for r in requests for _ in r.viewers]
+
+
+def _gather(requests: Sequence[_Request], request_of: np.ndarray, target: np.ndarray,
+            name: str, rows: np.ndarray, width: int) -> np.ndarray:
+    """``(len(rows), width)`` a field of the targets of the pairs ``rows`` (width 0: ``(R,)``
+    ints)."""
+    out = np.empty((len(rows), width)) if width else np.empty(len(rows), dtype=int)
+    which = request_of[rows]
+    for k, request in enumerate(requests):
+        mine = np.flatnonzero(which == k)
+        if len(mine):
+            out[mine] = getattr(request.targets, name)[target[rows[mine]]]
+    return out
