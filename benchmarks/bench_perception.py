@@ -9,8 +9,8 @@ Prints one JSON line per case::
 (``median_s``/``p90_s`` are wall times; ``cpu_median_s`` is this process's CPU time, which a
 loaded machine disturbs less.)
 
-then one final line with the acceptance check (100 objects and 3 humans under 10 ms median with
-embree).
+then one final line with the acceptance check (100 objects and 3 humans at most 2 ms median with
+embree, wall time; ``cpu_median_s`` beside it).
 
 The place: three rooms side by side (6 m x 5 m each) with doors, in each four tables, a tall
 shelf, a closed and an open box; N objects spread over their tops and into the boxes; three
@@ -256,6 +256,10 @@ def bench_restore(domain: Domain, objects: int, runs: int, seed: int) -> dict:
     return item
 
 
+ACCEPTANCE_MEDIAN_S = 0.002
+"""The perception update's target: 100 objects x 3 humans, embree, median wall time."""
+
+
 @dataclass(frozen=True)
 class Target:
     """The world build the issue asks for: 10,000 objects x 10 humans, from the file to the
@@ -357,10 +361,10 @@ def main(argv: list[str] | None = None) -> int:
     target = next((r for r in rows if r["name"] == "perception_update"
                    and r["backend"] == "embree" and r["objects"] == 100), None)
     summary = {"name": "acceptance", "case": "perception_update, embree, 100 objects, 3 humans",
-               "target_median_s": 0.010,
+               "target_median_s": ACCEPTANCE_MEDIAN_S,
                "median_s": target["median_s"] if target else None,
                "cpu_median_s": target["cpu_median_s"] if target else None,
-               "ok": bool(target and target["median_s"] < 0.010)}
+               "ok": bool(target and target["median_s"] <= ACCEPTANCE_MEDIAN_S)}
     print(json.dumps(summary), flush=True)
     bench_restore(domain, 100, 50 if args.quick else 200, args.seed)
     parsers = ["libyaml", "python"] if yaml.__with_libyaml__ else ["python"]

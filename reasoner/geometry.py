@@ -17,6 +17,20 @@ def box_centres(pose: np.ndarray, half: np.ndarray) -> np.ndarray:
     return centres
 
 
+def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The dot products of 3-vectors along the last axis of ``a`` and ``b`` (broadcast).
+
+    The sum is taken as ``(a0 b0 + a2 b2) + a1 b1``: the order in which numpy's einsum (``"ij,
+    ij->i"``, ``"psk,pk->ps"``...) adds the three products, so the same bits as the einsum the
+    ray code used before, at a fraction of its cost on short rows (einsum's loop setup
+    dominates at a few thousand rows).
+    """
+    out: np.ndarray = a[..., 0] * b[..., 0]
+    out += a[..., 2] * b[..., 2]
+    out += a[..., 1] * b[..., 1]
+    return out
+
+
 def unit_samples(count: int) -> np.ndarray:
     """Deterministic sample points in the unit box ``[-1, 1]^3``: centre, face centres, corners,
     then interior points of a Halton sequence, ``(count, 3)``.
@@ -98,5 +112,6 @@ def in_footprint_of(points_xy: np.ndarray, pose: np.ndarray, half: np.ndarray,
     dx, dy = points_xy[:, 0] - pose[:, 0], points_xy[:, 1] - pose[:, 1]
     local_x, local_y = cos * dx + sin * dy, -sin * dx + cos * dy
     rect = (np.abs(local_x) <= half[:, 0]) & (np.abs(local_y) <= half[:, 1])
-    disc = (local_x**2 + local_y**2) <= half[:, 0] ** 2
+    radius = half[:, 0]
+    disc = (local_x * local_x + local_y * local_y) <= radius * radius  # x * x is x**2, exactly
     return np.where(round_, disc, rect)

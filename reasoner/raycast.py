@@ -16,6 +16,7 @@ import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
+from reasoner.geometry import dot3
 from reasoner.restorable import ARRAY, COUNTER, KEEP, frozen_copy, restorable, saved_as
 from reasoner.scene import TriangleSoup
 
@@ -87,9 +88,9 @@ class _Soup:
         hit = np.flatnonzero(tri >= 0)
         faces = tri[hit]
         normal = self.normal[faces]
-        denom = np.einsum("ij,ij->i", directions[hit], normal)
+        denom = dot3(directions[hit], normal)
         with np.errstate(divide="ignore", invalid="ignore"):
-            along = (self.offset[faces] - np.einsum("ij,ij->i", origins[hit], normal)) / denom
+            along = (self.offset[faces] - dot3(origins[hit], normal)) / denom
         along = np.where(np.isfinite(along), np.abs(along), 0.0)
         body[hit] = self.soup.face_body[faces]
         dist[hit] = along
@@ -110,8 +111,9 @@ class _HotSoup:
     (`RayCaster` finds them with bounding spheres), not on every ray x every triangle: a
     triangle of a body whose sphere the ray misses, or that begins beyond what the caller
     looks at, cannot give the hit that decides the line of sight. Each pair's arithmetic is
-    the same einsum and cross products as on the full matrix, element for element, and of
-    several hits at one distance the first triangle wins, as with the full matrix.
+    the same products and sums (`dot3`, cross products) as on the full matrix, element for
+    element, and of several hits at one distance the first triangle wins, as with the full
+    matrix.
     """
 
     def __init__(self, soup: TriangleSoup, backend: str, bodies: np.ndarray | None = None
@@ -156,15 +158,16 @@ class _HotSoup:
             order = np.lexsort((face, ray))
             ray, face = ray[order], face[order]
         d = directions[ray]
-        p = np.cross(d, self.e2[face])
-        det = np.einsum("pk,pk->p", p, self.e1[face])
+        e1, e2 = self.e1[face], self.e2[face]
+        p = np.cross(d, e2)
+        det = dot3(p, e1)
         ok = np.abs(det) > 1e-12
         inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
         s = origins[ray] - self.v0[face]
-        u = np.einsum("pk,pk->p", s, p) * inv
-        q = np.cross(s, self.e1[face])
-        v = np.einsum("pk,pk->p", d, q) * inv
-        t = np.einsum("pk,pk->p", self.e2[face], q) * inv
+        u = dot3(s, p) * inv
+        q = np.cross(s, e1)
+        v = dot3(d, q) * inv
+        t = dot3(e2, q) * inv
         hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-9)
         t = np.where(hit, t, np.inf)
         if not len(ray):

@@ -17,7 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
-from reasoner.geometry import box_centres, ray_box_entry, sample_points
+from reasoner.geometry import box_centres, dot3, ray_box_entry, sample_points
 from reasoner.raycast import RayCaster
 
 NO_BODY = -3
@@ -186,10 +186,10 @@ class RayBatch:
                     np.zeros((0, samples)), np.zeros(0, dtype=int))
         eye = np.concatenate(eyes)
         offset = np.concatenate(points) - eye[:, None, :]
-        distance = np.sqrt(np.einsum("psk,psk->ps", offset, offset))
+        distance = np.sqrt(dot3(offset, offset))
         with np.errstate(invalid="ignore", divide="ignore"):
             direction = offset / distance[..., None]
-            cosine = np.einsum("psk,pk->ps", direction, np.concatenate(gazes))
+            cosine = dot3(direction, np.concatenate(gazes)[:, None, :])
         mask = (distance <= np.concatenate(ranges)[:, None]) & (distance > 1e-9)
         mask &= cosine >= np.concatenate(cos_half)[:, None]
         need = max(int(np.ceil(self.min_fraction * samples - 1e-9)), 1)
