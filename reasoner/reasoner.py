@@ -113,6 +113,7 @@ class GeometricReasoner:
         self.robot: str | None = robots[0] if robots else None
         n = len(bodies)
         self._everything = np.ones(n, dtype=bool)
+        self._objects = np.flatnonzero(self.layout.is_object)
         self._told_lock = threading.Lock()  # the KB may notify from another thread
         start = furniture_only(self.layout, pose, config)
         self._state = ReasonerState(
@@ -617,10 +618,12 @@ class GeometricReasoner:
                  or h in state.belief_dirty]
         candidates: dict[str, np.ndarray] = {}
         extra: list[tuple[str, Targets]] = []
+        elsewhere: dict[str, np.ndarray] = {}
         for human in check:
             world = state.worlds[human]
+            elsewhere[human] = self._elsewhere(world)
             believed = world.believes()
-            cand = believed[world.differs(state.pose, believed)]
+            cand = believed[elsewhere[human][believed]]
             if len(cand):
                 candidates[human] = cand
                 extra.append((human, Targets(world.pose[cand], self.layout.half[cand],
@@ -636,7 +639,7 @@ class GeometricReasoner:
         for human in self.humans:
             perceived[human], withdrawn[human] = self._perspective(
                 human, moment, moved_by.get(human, set()), told.get(human, set()),
-                places.get(human))
+                places.get(human), elsewhere.get(human))
         state.first_update = False
         for human in self.humans:  # "at that moment" for the next event's watchers
             state.seen_at_update[human] = state.sight.visible[human].copy()
@@ -677,15 +680,26 @@ class GeometricReasoner:
             self.kb.update_robot(writes, step=step, cause=cause)
         return tuple(writes)
 
+    def _elsewhere(self, world: BelievedWorld) -> np.ndarray:
+        """``(N,)`` the objects whose believed pose in ``world`` is not the true one (one test
+        of every object, read by the believed places and by the perception that follows)."""
+        objects = self._objects
+        differs = np.zeros(len(self.layout), dtype=bool)
+        differs[objects] = world.differs(self._state.pose, objects)
+        return differs
+
     def _perspective(self, human: str, moment: _Moment, moved_by: set[int], told: set[int],
-                     places: BelievedPlaces | None) -> tuple[tuple[str, ...], tuple[str, ...]]:
+                     places: BelievedPlaces | None, elsewhere: np.ndarray | None
+                     ) -> tuple[tuple[str, ...], tuple[str, ...]]:
         state, layout = self._state, self.layout
         world, sight = state.worlds[human], state.sight
+        if elsewhere is None:  # her world and the true poses are as they were in `update`
+            elsewhere = self._elsewhere(world)
         her = Sighting(sight.visible[human], sight.reachable[human],
                        state.seen_at_update.get(human))
         perceive = perceived_objects(moment.scene, her, moved_by, state.direct_moves)
         ordered = np.array(sorted(perceive), dtype=int)
-        update = ordered[~world.present[ordered] | world.differs(state.pose, ordered)]
+        update = ordered[~world.present[ordered] | elsewhere[ordered]]
         for i in update.tolist():
             world.set_pose(i, state.pose[i].copy(), carry=True, keep=perceive)
         gone: list[int] = []

@@ -100,6 +100,7 @@ class _Request:
     targets: Targets
     chosen: np.ndarray  # target indices that may be seen by one of the viewers
     points: np.ndarray  # (len(chosen), S, 3) their sample points
+    picks: list[np.ndarray]  # per viewer, the positions in ``chosen`` her cone may reach
 
 
 @dataclass
@@ -137,20 +138,24 @@ class RayBatch:
         per viewer (the index of its result in `cast`'s list).
 
         ``points`` ``(T, S, 3)`` are the targets' sample points when the caller caches them;
-        ``only`` ``(T,)`` restricts the targets.
+        ``only`` ``(T,)`` restricts the targets. Each viewer gets rays only towards the targets
+        her own cone and range may reach (`coarse_cull_all`), not towards every target another
+        viewer of the request may see.
         """
         if not viewers:
             return []
-        pick = coarse_cull_all(viewers, targets).any(axis=0)  # most targets of a big place
+        cull = coarse_cull_all(viewers, targets)  # most targets of a big place are out
         if only is not None:
-            pick &= only
+            cull &= only[None, :]
+        pick = cull.any(axis=0)
         chosen = np.flatnonzero(pick)
         if points is None:
             points = sample_points(targets.pose[chosen], targets.half[chosen], self.unit,
                                    self.shrink)
         else:
             points = points[chosen]
-        self._requests.append(_Request(list(viewers), targets, chosen, points))
+        picks = [np.flatnonzero(mine[chosen]) for mine in cull]
+        self._requests.append(_Request(list(viewers), targets, chosen, points, picks))
         self._count = None
         handles = list(range(self._blocks, self._blocks + len(viewers)))
         self._blocks += len(viewers)
@@ -171,15 +176,15 @@ class RayBatch:
         samples = len(self.unit)
         eyes, gazes, cos_half, ranges, points, target = [], [], [], [], [], []
         for request in self._requests:
-            count = len(request.chosen)
-            for viewer in request.viewers:
+            for viewer, pick in zip(request.viewers, request.picks, strict=True):
+                count = len(pick)
                 eyes.append(np.broadcast_to(viewer.eye, (count, 3)))
                 gazes.append(np.broadcast_to(viewer.gaze, (count, 3)))
                 cos_half.append(np.full(count, np.cos(viewer.half_fov_rad)
                                         if viewer.half_fov_rad < np.pi else -2.0))
                 ranges.append(np.full(count, float(viewer.view_range)))
-                points.append(request.points)
-                target.append(request.chosen)
+                points.append(request.points[pick])
+                target.append(request.chosen[pick])
         if not eyes:
             empty = np.zeros((0, samples, 3))
             return (np.zeros((0, samples), dtype=bool), np.zeros((0, 3)), empty,
@@ -202,7 +207,7 @@ class RayBatch:
         pair, sample = np.nonzero(mask)
         self._count = len(pair)
         # each pair's request, for the body, pose and box of its target
-        sizes = [len(r.chosen) * len(r.viewers) for r in self._requests]
+        sizes = [sum(len(pick) for pick in r.picks) for r in self._requests]
         request_of = np.repeat(np.arange(len(sizes)), sizes)
         if self._count:
             ray_pair = pair
@@ -232,18 +237,18 @@ class RayBatch:
         results = []
         offset = 0
         for request in self._requests:
-            count = len(request.chosen)
-            for _ in request.viewers:
+            for pick in request.picks:
+                count = len(pick)
                 seen = np.zeros(len(request.targets), dtype=bool)
                 rows = any_ray[offset:offset + count]
-                seen[request.chosen[rows]] = seen_pair[offset:offset + count][rows]
+                seen[request.chosen[pick][rows]] = seen_pair[offset:offset + count][rows]
                 results.append(seen)
                 offset += count
         return results
 
 
 def _viewer_sizes(requests: Sequence[_Request]) -> list[int]:
-    return [len(r.chosen) for r in requests for _ in r.viewers]
+    return [len(pick) for r in requests for pick in r.picks]
 
 
 def _gather(requests: Sequence[_Request], request_of: np.ndarray, target: np.ndarray,

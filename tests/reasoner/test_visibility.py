@@ -10,6 +10,7 @@ from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, RoomSpec, Shape, embree_available
 from reasoner.geometry import sample_points, unit_samples
+from reasoner.visibility import NO_BODY, RayBatch, Targets
 
 CUBE = Shape.box((0.1, 0.1, 0.1))
 HALL = (RoomSpec("BEDROOM", (0.0, 0.0), (12.0, 12.0), 2.5),)
@@ -245,3 +246,47 @@ def test_seen_from_a_fifth_of_the_sample_points_in_line_of_sight(visible_samples
     assert r.can_see("ALICE", "SHELF")
     assert r.can_see("ALICE", "BLUE_BALL") is seen
 
+
+
+def test_one_batch_of_many_requests_sees_what_one_batch_per_viewer_sees():
+    """A ray batch works out every viewer's rays of every request in one pass: each block's
+    answer is the one a batch of that viewer alone gives (each looks along her own gaze, from
+    her own eye, at her own targets), and they are not all the same answer."""
+    rng = np.random.default_rng(11)
+    bodies = [thing(f"CUBE_{k}", CUBE) for k in range(24)]
+    agents = [human("ALICE", (1.0, 6.0), 0.0), human("BOB", (11.0, 6.0), 180.0),
+              human("CAROL", (6.0, 1.0), 90.0, fov_deg=60.0)]
+    r = hall(bodies, agents)
+    for body in bodies:
+        r.set_pose(body.name, (*rng.uniform(1.5, 10.5, 2), rng.uniform(0.0, 2.0)))
+    r.update(0, "start")
+    sight, config = r._state.sight, r.config
+    viewers = [r._state.agents[a.name].viewer() for a in agents]
+    everything = Targets(r._state.pose, r.layout.half, np.arange(len(r.layout)))
+    places = Targets(np.column_stack([rng.uniform(1, 11, (9, 2)), rng.uniform(0, 2, 9),
+                                      np.zeros(9)]), np.full((9, 3), 0.1), np.full(9, NO_BODY))
+
+    def batch():
+        return RayBatch(sight.unit, config.sample_shrink, config.occlusion_epsilon_m,
+                        config.visible_fraction)
+
+    together = batch()
+    together.add_views(viewers, everything, points=sight.samples)
+    together.add(viewers[2], everything, only=np.arange(len(r.layout)) % 2 == 0)
+    together.add(viewers[0], places)
+    together.add(viewers[1], places)
+    seen = together.cast(sight.caster)
+    alone = []
+    for viewer in viewers:
+        one = batch()
+        one.add(viewer, everything, points=sight.samples)
+        alone.append(one.cast(sight.caster)[0])
+    for viewer, targets, only in ((viewers[2], everything, np.arange(len(r.layout)) % 2 == 0),
+                                  (viewers[0], places, None), (viewers[1], places, None)):
+        one = batch()
+        one.add(viewer, targets, only=only)
+        alone.append(one.cast(sight.caster)[0])
+    assert [s.tolist() for s in seen] == [s.tolist() for s in alone]
+    assert len({tuple(s.tolist()) for s in seen[:3]}) == 3 and seen[3].any() and not seen[3].all()
+    for k, agent in enumerate(agents):
+        assert seen[k].tolist() == [r.can_see(agent.name, name) for name in r.bodies]
