@@ -18,7 +18,7 @@ from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
 from reasoner.geometry import dot3
 from reasoner.restorable import ARRAY, COUNTER, KEEP, frozen_copy, restorable, saved_as
-from reasoner.scene import TriangleSoup
+from reasoner.scene import PosedBody, TriangleSoup
 
 NO_HIT = -2
 """Body id of a ray that hit nothing."""
@@ -135,6 +135,23 @@ class _HotSoup:
         self._body_faces = counts.astype(np.int64)
         self._in_order = bool((np.diff(column) >= 0).all())  # pairs come out sorted by face
 
+    @classmethod
+    def of_bodies(cls, soup: TriangleSoup, backend: str, pieces: list[PosedBody]) -> _HotSoup:
+        """The hot soup of ``soup``, the concatenation of ``pieces`` (bodies in increasing
+        order, each posed alone): their corners and edges are taken as they are."""
+        hot = cls.__new__(cls)
+        hot.soup, hot.backend, hot._indexed = soup, backend, None
+        hot.v0 = np.vstack([p.v0 for p in pieces])
+        hot.e1 = np.vstack([p.e1 for p in pieces])
+        hot.e2 = np.vstack([p.e2 for p in pieces])
+        faces = np.array([len(p.soup.faces) for p in pieces if len(p.soup.faces)],
+                         dtype=np.int64)
+        hot._by_body = np.arange(len(soup.faces))
+        hot._body_start = np.concatenate([[0], np.cumsum(faces)[:-1]]).astype(np.int64)
+        hot._body_faces = faces
+        hot._in_order = True
+        return hot
+
     def first(self, origins: np.ndarray, directions: np.ndarray,
               near: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """First hit of each ray. ``near`` ``(R, B)``: which of the soup's bodies each ray may
@@ -246,6 +263,28 @@ class RayCaster:
         self._hot = None
         self._stale = np.zeros(bodies + 3, dtype=bool)  # index = body id + 3 (ids >= -3)
         self.cold_builds += 1
+
+    def set_hot_bodies(self, pieces: list[PosedBody], changed: np.ndarray) -> None:
+        """`set_hot` from the bodies ``changed`` (sorted) posed one by one: their triangles
+        concatenated in that order are the soup of them all, face for face, and each one's
+        sphere is the one `set_hot` works out of the soup."""
+        counts = [len(p.soup.vertices) for p in pieces]
+        offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+        if not pieces:
+            self.set_hot(TriangleSoup(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64),
+                                      np.zeros(0, dtype=int)), changed)
+            return
+        soup = TriangleSoup(np.vstack([p.soup.vertices for p in pieces]),
+                            np.vstack([p.soup.faces + off
+                                       for p, off in zip(pieces, offsets, strict=True)]),
+                            np.concatenate([p.soup.face_body for p in pieces]))
+        with_faces = [p for p in pieces if len(p.soup.faces)]
+        self._hot = _HotSoup.of_bodies(soup, self.backend, pieces)
+        self._hot_centres = frozen_copy(np.array([p.centre for p in with_faces],
+                                                 dtype=float).reshape(-1, 3))
+        self._hot_radii = frozen_copy(np.array([p.radius for p in with_faces], dtype=float))
+        self._stale[:] = False
+        self._stale[np.asarray(changed, dtype=int) + 3] = True
 
     def set_hot(self, soup: TriangleSoup, changed: np.ndarray) -> None:
         """The current geometry of the bodies ``changed`` since the cold soup was built."""

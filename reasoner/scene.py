@@ -10,6 +10,7 @@ bodies only matter for reach).
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -91,6 +92,43 @@ class _Group:
         return TriangleSoup(v, faces, face_body)
 
 
+@dataclass(frozen=True, eq=False)
+class PosedBody:
+    """One body's triangles at one pose, with what the hot soup reads of them.
+
+    Attributes:
+        soup: its triangles alone (vertex indices from 0).
+        v0, e1, e2: ``(F, 3)`` each triangle's first corner and its two edges from it.
+        centre, radius: the bounding sphere of its triangles' box (radius 1e-6 larger).
+    """
+
+    soup: TriangleSoup
+    v0: np.ndarray
+    e1: np.ndarray
+    e2: np.ndarray
+    centre: np.ndarray
+    radius: float
+
+
+def posed_body(soup: TriangleSoup) -> PosedBody:
+    """The pieces of one body's posed triangles."""
+    corners = soup.vertices[soup.faces]
+    v0 = corners[:, 0]
+    if len(corners):
+        flat = corners.reshape(-1, 3)
+        low, high = flat.min(axis=0), flat.max(axis=0)
+        centre, radius = (low + high) / 2, float(np.linalg.norm(high - low) / 2 + 1e-6)
+    else:
+        centre, radius = np.zeros(3), 0.0
+    return PosedBody(soup, v0, corners[:, 1] - v0, corners[:, 2] - v0, centre, radius)
+
+
+_POSED_BODIES = 1024
+"""Posed bodies a `SceneGeometry` remembers (least recently used first out): a few MB at most
+(a body of a hundred triangles is about 10 kB posed); none when the config's
+``transition_memo_mb`` is 0."""
+
+
 class SceneGeometry:
     """Builds triangle soups of the bodies (and walls, floors) from poses and container states.
 
@@ -114,6 +152,8 @@ class SceneGeometry:
                                   np.array([s for _, s in boxes], dtype=float).reshape(-1, 3))
         self._meshes: dict[tuple[Shape, bool], trimesh.Trimesh] = {}
         self._everything: tuple[tuple[bool, ...], _Group] | None = None
+        self._posed: OrderedDict[tuple[int, bool, bytes], PosedBody] = OrderedDict()
+        self.posed_limit = _POSED_BODIES if config.transition_memo_mb > 0 else 0
 
     def _mesh(self, i: int, open_: bool) -> trimesh.Trimesh:
         """Body ``i``'s local mesh, open or closed. Built once per distinct shape, not per body
@@ -137,6 +177,28 @@ class SceneGeometry:
             return self._everything[1].posed(pose)
         meshes = [self._mesh(i, s) for i, s in zip(members, state, strict=True)]
         return _Group(meshes, members, self.structure if structure else None).posed(pose)
+
+    def posed(self, members: Sequence[int], pose: np.ndarray, open_: np.ndarray
+              ) -> list[PosedBody]:
+        """Each of the bodies ``members`` at its pose, alone: what the small soup of the
+        bodies that changed is made of. A body posed before at the same pose (bit for bit)
+        and lid is not posed again: the hot soup is rebuilt at every move, and all but the
+        moved body are where they were at the last rebuild. Posing one body alone gives the
+        same vertices as posing it among others (`_Group.posed` works vertex by vertex)."""
+        found = []
+        for i in members:
+            key = (int(i), bool(open_[i]), pose[i].tobytes())
+            piece = self._posed.get(key)
+            if piece is None:
+                piece = posed_body(_Group([self._mesh(i, key[1])], [i]).posed(pose))
+                if self.posed_limit > 0:
+                    self._posed[key] = piece
+                    if len(self._posed) > self.posed_limit:
+                        self._posed.popitem(last=False)
+            else:
+                self._posed.move_to_end(key)
+            found.append(piece)
+        return found
 
     def triangle_count(self, i: int, open_: bool) -> int:
         """Faces of body ``i``'s mesh (what rebuilding it costs)."""

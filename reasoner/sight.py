@@ -262,8 +262,8 @@ class Sight:
             self._hot.clear()
         elif self._hot_dirty:
             members = sorted(self._hot)
-            self.caster.set_hot(self.geometry.soup(members, pose, open_),
-                                np.array(members, dtype=int))
+            self.caster.set_hot_bodies(self.geometry.posed(members, pose, open_),
+                                       np.array(members, dtype=int))
         self._hot_dirty = False
 
     def _container_rules(self, seen: np.ndarray, holder: np.ndarray,

@@ -10,6 +10,7 @@ from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, RoomSpec, Shape, embree_available
 from reasoner.geometry import sample_points, unit_samples
+from reasoner.raycast import RayCaster
 from reasoner.visibility import NO_BODY, RayBatch, Targets
 
 CUBE = Shape.box((0.1, 0.1, 0.1))
@@ -290,3 +291,38 @@ def test_one_batch_of_many_requests_sees_what_one_batch_per_viewer_sees():
     assert len({tuple(s.tolist()) for s in seen[:3]}) == 3 and seen[3].any() and not seen[3].all()
     for k, agent in enumerate(agents):
         assert seen[k].tolist() == [r.can_see(agent.name, name) for name in r.bodies]
+
+
+def test_bodies_posed_one_by_one_make_the_hot_soup_of_them_all_remembered_by_pose_and_lid():
+    """The small soup of the changed bodies is assembled from each body posed alone (kept
+    between rebuilds): the same triangles, corners, edges and spheres as posing them together,
+    for either lid; posing the same body again at the same pose and lid reuses it."""
+    box = furniture("TOY_BOX", (0.5, 0.4, 0.4), (2.0, 2.0), "BEDROOM", container=False)
+    r = build(scene([box, thing("BLUE_BALL", MARBLE), thing("RED_BOOK")],
+                    [human("ALICE", (0.8, 2.0), 0.0)]))
+    r.place_in("BLUE_BALL", "TOY_BOX")
+    r.set_pose("RED_BOOK", (3.0, 1.0, 0.3), 30.0)
+    geometry, pose = r._geometry, r._state.pose
+    members = np.array(sorted(r.bodies.index(n) for n in ("TOY_BOX", "BLUE_BALL", "RED_BOOK")))
+    for lid in (False, True, False):
+        open_ = r._state.open.copy()
+        open_[r.bodies.index("TOY_BOX")] = lid
+        together, alone = RayCaster(GeometryConfig()), RayCaster(GeometryConfig())
+        for caster in (together, alone):
+            caster.set_cold(geometry.soup(range(len(r.bodies)), pose, open_, structure=True),
+                            len(r.bodies))
+        together.set_hot(geometry.soup(members, pose, open_), members)
+        pieces = geometry.posed(members, pose, open_)
+        assert all(a is b for a, b in zip(pieces, geometry.posed(members, pose, open_),
+                                          strict=True))  # remembered
+        alone.set_hot_bodies(pieces, members)
+        for field in ("vertices", "faces", "face_body"):
+            assert (getattr(alone._hot.soup, field).tobytes()
+                    == getattr(together._hot.soup, field).tobytes())
+        for field in ("v0", "e1", "e2"):
+            assert getattr(alone._hot, field).tobytes() == getattr(together._hot, field).tobytes()
+        assert alone._hot_centres.tobytes() == together._hot_centres.tobytes()
+        assert alone._hot_radii.tobytes() == together._hot_radii.tobytes()
+    closed, opened = (geometry.posed(members[:1], pose, np.array([lid] * len(r.bodies)))[0]
+                      for lid in (False, True))
+    assert len(closed.soup.faces) != len(opened.soup.faces)  # the lid is part of the key
