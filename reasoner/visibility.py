@@ -73,12 +73,16 @@ def coarse_cull_all(viewers: Sequence[Viewer], targets: Targets) -> np.ndarray:
     A cull only: a target left out has no sample point in the cone and range (the samples lie
     inside the box, so inside its bounding sphere, and strictly so unless ``sample_shrink`` is
     1), so rounding here never changes what is seen, only what is looked at."""
-    if len(targets) == 0 or not viewers:
-        return np.zeros((len(viewers), len(targets)), dtype=bool)
-    radius = targets.radius
+    return _cull(viewers, targets.centres, targets.radius)
+
+
+def _cull(viewers: Sequence[Viewer], centres: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """`coarse_cull_all` of the spheres ``centres`` ``(T, 3)``, ``radius`` ``(T,)``."""
+    if len(centres) == 0 or not viewers:
+        return np.zeros((len(viewers), len(centres)), dtype=bool)
     eyes = np.array([v.eye for v in viewers], dtype=float)
     gazes = np.array([v.gaze for v in viewers], dtype=float)
-    offset = targets.centres[None, :, :] - eyes[:, None, :]  # (V, T, 3)
+    offset = centres[None, :, :] - eyes[:, None, :]  # (V, T, 3)
     distance = np.sqrt(np.einsum("vtk,vtk->vt", offset, offset))
     in_range = distance - radius[None, :] <= np.array([v.view_range for v in viewers])[:, None]
     half_fov = np.array([v.half_fov_rad for v in viewers])
@@ -90,6 +94,11 @@ def coarse_cull_all(viewers: Sequence[Viewer], targets: Targets) -> np.ndarray:
     cone = near | (angle - spread <= half_fov[:, None]) | (half_fov >= np.pi)[:, None]
     result: np.ndarray = in_range & cone
     return result
+
+
+_CULL_FROM = 32
+"""Targets from which a request culls by bounding spheres first (below, the cull costs more
+than the rays' own cone and range test it saves; it never changes what is seen)."""
 
 
 @dataclass
@@ -144,17 +153,20 @@ class RayBatch:
         """
         if not viewers:
             return []
-        cull = coarse_cull_all(viewers, targets)  # most targets of a big place are out
-        if only is not None:
-            cull &= only[None, :]
+        candidates = np.arange(len(targets)) if only is None else np.flatnonzero(only)
+        if len(candidates) > _CULL_FROM:  # most targets of a big place are out
+            cull = _cull(viewers, targets.centres[candidates], targets.radius[candidates])
+        else:  # a few: the cone test of the samples settles them as cheaply
+            cull = np.ones((len(viewers), len(candidates)), dtype=bool)
         pick = cull.any(axis=0)
-        chosen = np.flatnonzero(pick)
+        chosen = candidates[pick]
+        cull = cull[:, pick]
         if points is None:
             points = sample_points(targets.pose[chosen], targets.half[chosen], self.unit,
                                    self.shrink)
         else:
             points = points[chosen]
-        picks = [np.flatnonzero(mine[chosen]) for mine in cull]
+        picks = [np.flatnonzero(mine) for mine in cull]
         self._requests.append(_Request(list(viewers), targets, chosen, points, picks))
         self._count = None
         handles = list(range(self._blocks, self._blocks + len(viewers)))
@@ -206,18 +218,20 @@ class RayBatch:
         mask, eye, direction, distance, target = self._rays()
         pair, sample = np.nonzero(mask)
         self._count = len(pair)
-        # each pair's request, for the body, pose and box of its target
-        sizes = [sum(len(pick) for pick in r.picks) for r in self._requests]
-        request_of = np.repeat(np.arange(len(sizes)), sizes)
         if self._count:
             ray_pair = pair
             origins = eye[ray_pair]
             dirs = direction[pair, sample]
             dist = distance[pair, sample]
-            pose = _gather(self._requests, request_of, target, "pose", ray_pair, 4)
-            half = _gather(self._requests, request_of, target, "half", ray_pair, 3)
-            body = _gather(self._requests, request_of, target, "body", ray_pair, 0)
-            centres = box_centres(pose, half)
+            # every request's targets in one table; the pair's row in it
+            table = [r.targets for r in self._requests]
+            base = np.concatenate([[0], np.cumsum([len(t) for t in table])[:-1]]).astype(int)
+            sizes = [sum(len(pick) for pick in r.picks) for r in self._requests]
+            row = (target + np.repeat(base, sizes))[ray_pair]
+            pose = np.concatenate([t.pose for t in table])[row]
+            half = np.concatenate([t.half for t in table])[row]
+            body = np.concatenate([t.body for t in table]).astype(int)[row]
+            centres = np.concatenate([t.centres for t in table])[row]
             entry = np.minimum(ray_box_entry(origins, dirs, centres, half, pose[:, 3]), dist)
             # runs of rays from one eye: one viewer's block of one request
             viewer_of = np.repeat(np.arange(self._blocks), _viewer_sizes(self._requests))
@@ -249,16 +263,3 @@ class RayBatch:
 
 def _viewer_sizes(requests: Sequence[_Request]) -> list[int]:
     return [len(pick) for r in requests for pick in r.picks]
-
-
-def _gather(requests: Sequence[_Request], request_of: np.ndarray, target: np.ndarray,
-            name: str, rows: np.ndarray, width: int) -> np.ndarray:
-    """``(len(rows), width)`` a field of the targets of the pairs ``rows`` (width 0: ``(R,)``
-    ints)."""
-    out = np.empty((len(rows), width)) if width else np.empty(len(rows), dtype=int)
-    which = request_of[rows]
-    for k, request in enumerate(requests):
-        mine = np.flatnonzero(which == k)
-        if len(mine):
-            out[mine] = getattr(request.targets, name)[target[rows[mine]]]
-    return out
