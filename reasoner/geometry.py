@@ -22,8 +22,8 @@ def dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
     The sum is taken as ``(a0 b0 + a2 b2) + a1 b1``: the order in which numpy's einsum (``"ij,
     ij->i"``, ``"psk,pk->ps"``...) adds the three products, so the same bits as the einsum the
-    ray code used before, at a fraction of its cost on short rows (einsum's loop setup
-    dominates at a few thousand rows).
+    ray code used before, in less time once there are a few thousand rows (the samples of an
+    update's targets).
     """
     out: np.ndarray = a[..., 0] * b[..., 0]
     out += a[..., 2] * b[..., 2]
