@@ -16,8 +16,9 @@ import numpy as np
 
 from reasoner.config import GeometryConfig
 from reasoner.errors import ReasonerError
+from reasoner.geometry import dot3
 from reasoner.restorable import ARRAY, COUNTER, KEEP, frozen_copy, restorable, saved_as
-from reasoner.scene import TriangleSoup
+from reasoner.scene import PosedBody, TriangleSoup
 
 NO_HIT = -2
 """Body id of a ray that hit nothing."""
@@ -87,9 +88,9 @@ class _Soup:
         hit = np.flatnonzero(tri >= 0)
         faces = tri[hit]
         normal = self.normal[faces]
-        denom = np.einsum("ij,ij->i", directions[hit], normal)
+        denom = dot3(directions[hit], normal)
         with np.errstate(divide="ignore", invalid="ignore"):
-            along = (self.offset[faces] - np.einsum("ij,ij->i", origins[hit], normal)) / denom
+            along = (self.offset[faces] - dot3(origins[hit], normal)) / denom
         along = np.where(np.isfinite(along), np.abs(along), 0.0)
         body[hit] = self.soup.face_body[faces]
         dist[hit] = along
@@ -103,10 +104,22 @@ _DIRECT_PAIRS = 200_000
 class _HotSoup:
     """The small soup of changed bodies. Building an embree scene for it at every change would
     cost more than intersecting the few rays that come near it directly (Moller-Trumbore,
-    double-sided like embree, vectorised over rays x triangles); when many rays come near a
-    big hot soup, trimesh's intersector is built for it after all."""
+    double-sided like embree); when many rays come near a big hot soup, trimesh's intersector
+    is built for it after all.
 
-    def __init__(self, soup: TriangleSoup, backend: str) -> None:
+    The direct test runs on the (ray, triangle) pairs of the bodies each ray passes near
+    (`RayCaster` finds them with bounding spheres), not on every ray x every triangle: a
+    triangle of a body whose sphere the ray misses, or that begins beyond what the caller
+    looks at, cannot give the hit that decides the line of sight. Each pair's arithmetic is
+    the same products and sums (`dot3`, cross products) as on the full matrix, element for
+    element, and of several hits at one distance the first triangle wins, as with the full
+    matrix.
+    """
+
+    def __init__(self, soup: TriangleSoup, backend: str, bodies: np.ndarray | None = None
+                 ) -> None:
+        if bodies is None:
+            bodies = np.unique(soup.face_body)
         self.soup = soup
         self.backend = backend
         corners = soup.vertices[soup.faces]
@@ -114,8 +127,35 @@ class _HotSoup:
         self.e1 = corners[:, 1] - self.v0
         self.e2 = corners[:, 2] - self.v0
         self._indexed: _Soup | None = None
+        # the faces of each body (``bodies``: the soup's bodies, sorted), in face order
+        column = np.searchsorted(bodies, soup.face_body)
+        self._by_body = np.argsort(column, kind="stable")
+        counts = np.bincount(column, minlength=len(bodies))
+        self._body_start = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+        self._body_faces = counts.astype(np.int64)
+        self._in_order = bool((np.diff(column) >= 0).all())  # pairs come out sorted by face
 
-    def first(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    @classmethod
+    def of_bodies(cls, soup: TriangleSoup, backend: str, pieces: list[PosedBody]) -> _HotSoup:
+        """The hot soup of ``soup``, the concatenation of ``pieces`` (bodies in increasing
+        order, each posed alone): their corners and edges are taken as they are."""
+        hot = cls.__new__(cls)
+        hot.soup, hot.backend, hot._indexed = soup, backend, None
+        hot.v0 = np.vstack([p.v0 for p in pieces])
+        hot.e1 = np.vstack([p.e1 for p in pieces])
+        hot.e2 = np.vstack([p.e2 for p in pieces])
+        faces = np.array([len(p.soup.faces) for p in pieces if len(p.soup.faces)],
+                         dtype=np.int64)
+        hot._by_body = np.arange(len(soup.faces))
+        hot._body_start = np.concatenate([[0], np.cumsum(faces)[:-1]]).astype(np.int64)
+        hot._body_faces = faces
+        hot._in_order = True
+        return hot
+
+    def first(self, origins: np.ndarray, directions: np.ndarray,
+              near: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """First hit of each ray. ``near`` ``(R, B)``: which of the soup's bodies each ray may
+        hit before its limit (None: all)."""
         faces = len(self.v0)
         if len(origins) * faces > _DIRECT_PAIRS:
             if self._indexed is None:
@@ -125,22 +165,45 @@ class _HotSoup:
         dist = np.full(len(origins), np.inf)
         if len(origins) == 0 or faces == 0:
             return body, dist
-        p = np.cross(directions[:, None, :], self.e2[None, :, :])
-        det = np.einsum("rfk,fk->rf", p, self.e1)
+        if near is None:
+            near = np.ones((len(origins), len(self._body_faces)), dtype=bool)
+        ray, column = np.nonzero(near)  # sorted by ray, then body
+        count = self._body_faces[column]
+        ray = np.repeat(ray, count)
+        face = self._by_body[np.repeat(self._body_start[column], count) + _ranks(count)]
+        if not self._in_order:
+            order = np.lexsort((face, ray))
+            ray, face = ray[order], face[order]
+        d = directions[ray]
+        e1, e2 = self.e1[face], self.e2[face]
+        p = np.cross(d, e2)
+        det = dot3(p, e1)
         ok = np.abs(det) > 1e-12
         inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-        s = origins[:, None, :] - self.v0[None, :, :]
-        u = np.einsum("rfk,rfk->rf", s, p) * inv
-        q = np.cross(s, self.e1[None, :, :])
-        v = np.einsum("rk,rfk->rf", directions, q) * inv
-        t = np.einsum("fk,rfk->rf", self.e2, q) * inv
+        s = origins[ray] - self.v0[face]
+        u = dot3(s, p) * inv
+        q = np.cross(s, e1)
+        v = dot3(d, q) * inv
+        t = dot3(e2, q) * inv
         hit = ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-9)
         t = np.where(hit, t, np.inf)
-        nearest = t.argmin(axis=1)
-        found = np.isfinite(t[np.arange(len(origins)), nearest])
-        body[found] = self.soup.face_body[nearest[found]]
-        dist[found] = t[np.arange(len(origins)), nearest][found]
+        if not len(ray):
+            return body, dist
+        start = np.flatnonzero(np.concatenate([[True], ray[1:] != ray[:-1]]))
+        nearest = np.minimum.reduceat(t, start)
+        per_pair = np.repeat(nearest, np.diff(np.append(start, len(ray))))
+        best = np.flatnonzero((t == per_pair) & np.isfinite(t))  # hits at the least distance
+        first = best[np.concatenate([[True], ray[best][1:] != ray[best][:-1]])] if len(
+            best) else best
+        body[ray[first]] = self.soup.face_body[face[first]]
+        dist[ray[first]] = t[first]
         return body, dist
+
+
+def _ranks(count: np.ndarray) -> np.ndarray:
+    """``0 .. count[i] - 1`` for every i, concatenated."""
+    ranks: np.ndarray = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    return ranks
 
 
 _STEP_PAST_M = 1e-3
@@ -201,13 +264,40 @@ class RayCaster:
         self._stale = np.zeros(bodies + 3, dtype=bool)  # index = body id + 3 (ids >= -3)
         self.cold_builds += 1
 
+    def set_hot_bodies(self, pieces: list[PosedBody], changed: np.ndarray) -> None:
+        """`set_hot` from the bodies ``changed`` (sorted) posed one by one: their triangles
+        concatenated in that order are the soup of them all, face for face, and each one's
+        sphere is the one `set_hot` works out of the soup."""
+        counts = [len(p.soup.vertices) for p in pieces]
+        offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+        if not pieces:
+            self.set_hot(TriangleSoup(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64),
+                                      np.zeros(0, dtype=int)), changed)
+            return
+        soup = TriangleSoup(np.vstack([p.soup.vertices for p in pieces]),
+                            np.vstack([p.soup.faces + off
+                                       for p, off in zip(pieces, offsets, strict=True)]),
+                            np.concatenate([p.soup.face_body for p in pieces]))
+        with_faces = [p for p in pieces if len(p.soup.faces)]
+        self._hot = _HotSoup.of_bodies(soup, self.backend, pieces)
+        self._hot_centres = frozen_copy(np.array([p.centre for p in with_faces],
+                                                 dtype=float).reshape(-1, 3))
+        self._hot_radii = frozen_copy(np.array([p.radius for p in with_faces], dtype=float))
+        self._stale[:] = False
+        self._stale[np.asarray(changed, dtype=int) + 3] = True
+
     def set_hot(self, soup: TriangleSoup, changed: np.ndarray) -> None:
         """The current geometry of the bodies ``changed`` since the cold soup was built."""
-        self._hot = _HotSoup(soup, self.backend)
+        bodies = np.unique(soup.face_body)
+        self._hot = _HotSoup(soup, self.backend, bodies)
+        # each body's box over its triangles' corners (min and max are exact in any order)
+        order = np.argsort(soup.face_body, kind="stable")
+        corners = soup.vertices[soup.faces[order]]  # (F, 3, 3), grouped by body
+        start = np.searchsorted(soup.face_body[order], bodies)
+        lows = np.minimum.reduceat(corners.min(axis=1), start) if len(start) else corners
+        highs = np.maximum.reduceat(corners.max(axis=1), start) if len(start) else corners
         centres, radii = [], []
-        for body in np.unique(soup.face_body):
-            corners = soup.vertices[soup.faces[soup.face_body == body]].reshape(-1, 3)
-            low, high = corners.min(axis=0), corners.max(axis=0)
+        for low, high in zip(lows, highs, strict=True):
             centres.append((low + high) / 2)
             radii.append(np.linalg.norm(high - low) / 2 + 1e-6)
         # read-only: snapshots share them (they are replaced, never changed)
@@ -255,17 +345,24 @@ class RayCaster:
             reach = np.minimum(dist, limit)
             if segments is None:
                 segments = [(k, k + 1) for k in range(len(origins))]
-            near = np.concatenate([
-                start + np.flatnonzero(self._near_hot(origins[start], directions[start:stop],
-                                                      reach[start:stop]))
-                for start, stop in segments] or [np.zeros(0, dtype=int)])
-            b, d = self._hot.first(origins[near], directions[near])
+            near_parts, bodies_parts = [], []
+            for start, stop in segments:
+                bodies_near = self._near_hot(origins[start], directions[start:stop],
+                                             reach[start:stop])
+                rows = bodies_near.any(axis=1)
+                near_parts.append(start + np.flatnonzero(rows))
+                bodies_parts.append(bodies_near[rows])
+            near = np.concatenate(near_parts) if near_parts else np.zeros(0, dtype=int)
+            bodies = (np.vstack(bodies_parts) if bodies_parts
+                      else np.zeros((0, len(self._hot_radii)), dtype=bool))
+            b, d = self._hot.first(origins[near], directions[near], bodies)
             nearer = d < dist[near]
             body[near[nearer]], dist[near[nearer]] = b[nearer], d[nearer]
         return body, dist
 
     def _near_hot(self, eye: np.ndarray, directions: np.ndarray, reach: np.ndarray) -> np.ndarray:
-        """Which rays from ``eye`` pass within a hot body's bounding sphere before ``reach``."""
+        """``(n, H)`` which rays from ``eye`` pass within which hot body's bounding sphere
+        before ``reach``."""
         offset = self._hot_centres - eye
         distance = np.linalg.norm(offset, axis=1)
         inside = distance <= self._hot_radii
@@ -275,5 +372,5 @@ class RayCaster:
         along = directions @ offset.T  # (n, H) distance of closest approach along each ray
         cosine = directions @ unit.T
         ahead = along - self._hot_radii[None, :] <= reach[:, None]
-        near = ((cosine >= cos_cone[None, :]) & ahead) | inside[None, :]
-        return near.any(axis=1)
+        near: np.ndarray = ((cosine >= cos_cone[None, :]) & ahead) | inside[None, :]
+        return near

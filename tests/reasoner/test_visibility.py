@@ -10,6 +10,8 @@ from reasoner_world import BOOK, MARBLE, build, furniture, human, scene, thing
 
 from reasoner import GeometryConfig, RoomSpec, Shape, embree_available
 from reasoner.geometry import sample_points, unit_samples
+from reasoner.raycast import RayCaster
+from reasoner.visibility import NO_BODY, RayBatch, Targets
 
 CUBE = Shape.box((0.1, 0.1, 0.1))
 HALL = (RoomSpec("BEDROOM", (0.0, 0.0), (12.0, 12.0), 2.5),)
@@ -245,3 +247,82 @@ def test_seen_from_a_fifth_of_the_sample_points_in_line_of_sight(visible_samples
     assert r.can_see("ALICE", "SHELF")
     assert r.can_see("ALICE", "BLUE_BALL") is seen
 
+
+
+def test_one_batch_of_many_requests_sees_what_one_batch_per_viewer_sees():
+    """A ray batch works out every viewer's rays of every request in one pass: each block's
+    answer is the one a batch of that viewer alone gives (each looks along her own gaze, from
+    her own eye, at her own targets), and they are not all the same answer."""
+    rng = np.random.default_rng(11)
+    bodies = [thing(f"CUBE_{k}", CUBE) for k in range(24)]
+    agents = [human("ALICE", (1.0, 6.0), 0.0), human("BOB", (11.0, 6.0), 180.0),
+              human("CAROL", (6.0, 1.0), 90.0, fov_deg=60.0)]
+    r = hall(bodies, agents)
+    for body in bodies:
+        r.set_pose(body.name, (*rng.uniform(1.5, 10.5, 2), rng.uniform(0.0, 2.0)))
+    r.update(0, "start")
+    sight, config = r._state.sight, r.config
+    viewers = [r._state.agents[a.name].viewer() for a in agents]
+    everything = Targets(r._state.pose, r.layout.half, np.arange(len(r.layout)))
+    places = Targets(np.column_stack([rng.uniform(1, 11, (9, 2)), rng.uniform(0, 2, 9),
+                                      np.zeros(9)]), np.full((9, 3), 0.1), np.full(9, NO_BODY))
+
+    def batch():
+        return RayBatch(sight.unit, config.sample_shrink, config.occlusion_epsilon_m,
+                        config.visible_fraction)
+
+    together = batch()
+    together.add_views(viewers, everything, points=sight.samples)
+    together.add(viewers[2], everything, only=np.arange(len(r.layout)) % 2 == 0)
+    together.add(viewers[0], places)
+    together.add(viewers[1], places)
+    seen = together.cast(sight.caster)
+    alone = []
+    for viewer in viewers:
+        one = batch()
+        one.add(viewer, everything, points=sight.samples)
+        alone.append(one.cast(sight.caster)[0])
+    for viewer, targets, only in ((viewers[2], everything, np.arange(len(r.layout)) % 2 == 0),
+                                  (viewers[0], places, None), (viewers[1], places, None)):
+        one = batch()
+        one.add(viewer, targets, only=only)
+        alone.append(one.cast(sight.caster)[0])
+    assert [s.tolist() for s in seen] == [s.tolist() for s in alone]
+    assert len({tuple(s.tolist()) for s in seen[:3]}) == 3 and seen[3].any() and not seen[3].all()
+    for k, agent in enumerate(agents):
+        assert seen[k].tolist() == [r.can_see(agent.name, name) for name in r.bodies]
+
+
+def test_bodies_posed_one_by_one_make_the_hot_soup_of_them_all_remembered_by_pose_and_lid():
+    """The small soup of the changed bodies is assembled from each body posed alone (kept
+    between rebuilds): the same triangles, corners, edges and spheres as posing them together,
+    for either lid; posing the same body again at the same pose and lid reuses it."""
+    box = furniture("TOY_BOX", (0.5, 0.4, 0.4), (2.0, 2.0), "BEDROOM", container=False)
+    r = build(scene([box, thing("BLUE_BALL", MARBLE), thing("RED_BOOK")],
+                    [human("ALICE", (0.8, 2.0), 0.0)]))
+    r.place_in("BLUE_BALL", "TOY_BOX")
+    r.set_pose("RED_BOOK", (3.0, 1.0, 0.3), 30.0)
+    geometry, pose = r._geometry, r._state.pose
+    members = np.array(sorted(r.bodies.index(n) for n in ("TOY_BOX", "BLUE_BALL", "RED_BOOK")))
+    for lid in (False, True, False):
+        open_ = r._state.open.copy()
+        open_[r.bodies.index("TOY_BOX")] = lid
+        together, alone = RayCaster(GeometryConfig()), RayCaster(GeometryConfig())
+        for caster in (together, alone):
+            caster.set_cold(geometry.soup(range(len(r.bodies)), pose, open_, structure=True),
+                            len(r.bodies))
+        together.set_hot(geometry.soup(members, pose, open_), members)
+        pieces = geometry.posed(members, pose, open_)
+        assert all(a is b for a, b in zip(pieces, geometry.posed(members, pose, open_),
+                                          strict=True))  # remembered
+        alone.set_hot_bodies(pieces, members)
+        for field in ("vertices", "faces", "face_body"):
+            assert (getattr(alone._hot.soup, field).tobytes()
+                    == getattr(together._hot.soup, field).tobytes())
+        for field in ("v0", "e1", "e2"):
+            assert getattr(alone._hot, field).tobytes() == getattr(together._hot, field).tobytes()
+        assert alone._hot_centres.tobytes() == together._hot_centres.tobytes()
+        assert alone._hot_radii.tobytes() == together._hot_radii.tobytes()
+    closed, opened = (geometry.posed(members[:1], pose, np.array([lid] * len(r.bodies)))[0]
+                      for lid in (False, True))
+    assert len(closed.soup.faces) != len(opened.soup.faces)  # the lid is part of the key
