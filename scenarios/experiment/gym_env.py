@@ -158,16 +158,37 @@ class SimulatedWorld:
             self.dirty = False
 
 
+class _NotChosen(DialogueEnvError):
+    """What `_Driven` answers when asked to choose: the agent chooses through step()."""
+
+
 class _Driven(Policy):
     """The managers' policy placeholder: the environment's agent chooses every action (through
-    `DialogueManager.perform`), so this is never asked."""
+    `DialogueManager.perform`), so this is never asked (see `_restart`)."""
 
     def __init__(self, belief_aware: bool) -> None:
         self.belief_aware = belief_aware
         self.name = "gym-agent"
 
     def _act(self, state: SummaryState, admissible: tuple[str, ...]) -> str:
-        raise DialogueEnvError("the environment's manager is driven by step(), not by a policy")
+        raise _NotChosen("the environment's manager is driven by step(), not by a policy")
+
+
+def _restart(manager: DialogueManager) -> None:
+    """Begin a new dialogue on a manager driven by `_Driven`, before its first turn.
+
+    `DialogueManager.start` sees what the KB changed since the manager's last dialogue, resets
+    the belief, the memory and the summary state, and only then asks the policy for the
+    greeting: the driven policy declines, which leaves the manager exactly where a manager
+    built now would stand (the runner of ``bahis simulate`` restarts its managers the same way
+    and plays the same dialogues, tests/scenarios/experiment/test_gym_env.py). Building a
+    manager per episode would read the task model and every match from the KB again.
+    """
+    try:
+        manager.start()
+    except _NotChosen:
+        return
+    raise DialogueEnvError("the environment's manager performed a turn on its own")
 
 
 class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
@@ -216,6 +237,8 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         self._gave_up = False
         self._reward = 0.0
         self._transcript: list[str] = []
+        # one manager per user (and world step), restarted each episode (`_restart`)
+        self._managers: dict[tuple[str, int], DialogueManager] = {}
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -255,9 +278,15 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         self.task, self.profile = task, profile
         self.user = SimulatedUser(runner.kb, task, profile, rngs["user"], runner.model, None)
         self.policy_rng = rngs["policy"]
-        self.manager = DialogueManager(
-            runner.kb, runner.kb.domain, task.user, self._driver, self._dialogue,
-            parser=runner.parser, generator=runner.generator, step=runner.situation.step)
+        key = (task.user, runner.situation.step)
+        manager = self._managers.get(key)
+        if manager is None:
+            manager = self._managers[key] = DialogueManager(
+                runner.kb, runner.kb.domain, task.user, self._driver, self._dialogue,
+                parser=runner.parser, generator=runner.generator, step=runner.situation.step)
+        else:
+            _restart(manager)
+        self.manager = manager
         self.outcome = None
         self._gave_up = False
         self._reward = 0.0

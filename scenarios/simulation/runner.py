@@ -91,7 +91,11 @@ class SimulationConfig:
             ``i mod len(profiles)``).
         text: users speak in words through the manager's parser (the whole pipeline) instead
             of handing it N-best lists of acts; the channel's top hypothesis is what is said.
-        execute: run executed commands in the world (fission and perception).
+        execute: carry executed commands out in the world (fission and perception) for the
+            log's ``execution`` report. Only logged dialogues do: no outcome depends on what the
+            command changes (reward, success and belief repair are decided when it is issued)
+            and the world is reset before the next dialogue, so an unlogged run would compute
+            a report nobody reads and then undo it (see `DialogueRunner.run`).
         tasks, channel, execution, reward: the components' own configs (the channel's error
             rate and the tasks' FB ratio are overridden by the fields above).
         dialogue: the manager's config; None: `DialogueConfig.for_policy`.
@@ -272,7 +276,15 @@ class DialogueRunner:
 
     # ------------------------------------------------------------------ one dialogue
     def run(self, index: int) -> tuple[Outcome, dict[str, object] | None]:
-        """Dialogue ``index``: its outcome, and its log record when logging."""
+        """Dialogue ``index``: its outcome, and its log record when logging.
+
+        The world is reset afterwards, so the next dialogue starts from the snapshot whatever
+        this one did. The robot's command is carried out in the world only when logging (its
+        report is part of the log record): the outcome is judged when the command is issued,
+        and the reset would undo what it changed, so without a log the execution and its
+        perception updates would be work whose every effect is thrown away. A run gives the
+        same outcomes with and without a log (tests/scenarios/simulation/test_runner.py).
+        """
         try:
             return self._run(index)
         finally:
@@ -306,7 +318,8 @@ class DialogueRunner:
                 turns.append(Turn(self._system(turn)))
         command, success, end = judge(turn, end, task)
         agrees = belief_agrees(self.kb, task)  # before the command is carried out
-        report = self._execute(command, index) if command is not None else None
+        # only the log reads what the command does to the world (`SimulationConfig.execute`)
+        report = self._execute(command, index) if command is not None and self.log else None
         length = len(manager.turns)
         reward = config.reward.reward(length, success, repaired=agrees and task.kind == "fb")
         outcome = Outcome(index, task.kind, success, length, reward, end, profile.name, task.id,

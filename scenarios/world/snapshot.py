@@ -8,7 +8,9 @@ graph, the trimesh/embree scene, the event script); restoring a snapshot costs a
 millisecond, and a run's numbers do not depend on which worker ran which dialogue.
 
 - **Knowledge base**, through its public API only: the robot's graph is compared with the
-  snapshot and the changed subjects rewritten (`kb.update_robot`); every human subject changed
+  snapshot and the changed subjects rewritten (`kb.update_robot`), unless its `kb.revision`
+  says nothing wrote it since the last reset (then it still holds the snapshot's facts: the
+  usual case, a dialogue whose command was not carried out); every human subject changed
   since the snapshot (tracked through `kb.on_belief_change`) gets its snapshot facts back
   (`kb.inject`, cause "simulation: reset"), or its withdrawal markers (`kb.withdraw`), or
   nothing (an empty update) when she held no belief. The provenance graph is rewound to the
@@ -71,6 +73,7 @@ class WorldSnapshot:
                                      for s in sorted(kb.known_subjects(human) - set(facts))}
         self.reasoner = situation.reasoner.snapshot()
         self.provenance = kb.provenance_mark()
+        self._robot_revision = kb.revision(kb.robot)  # the robot's graph as of the snapshot
         self._touched: set[tuple[str, str]] = set()
         self._unsubscribe: Callable[[], None] | None = kb.on_belief_change(self._note)
 
@@ -87,13 +90,19 @@ class WorldSnapshot:
         kb = self.kb
         cause = "simulation: reset of the world between dialogues"
         robot = kb.robot
-        now = _by_subject(kb.facts(robot)[robot])
-        # sorted: the same writes in every process (a set of strings is in PYTHONHASHSEED order)
-        subjects = sorted(set(now) | set(self.robot_facts))
-        changed = {s: self.robot_facts.get(s, []) for s in subjects
-                   if now.get(s, []) != self.robot_facts.get(s, [])}
-        if changed:
-            kb.update_robot(changed, step=self.step, cause=cause)
+        # the same count of writes and digest: nothing changed the robot's graph since it last
+        # held the snapshot's facts, so there is nothing to compare (the count only grows in a
+        # KB that owns its store, as a situation's does: only a store shared with another
+        # process makes the KB rebuild its mirror and count again)
+        if kb.revision(robot) != self._robot_revision:
+            now = _by_subject(kb.facts(robot)[robot])
+            # sorted: the same writes in every process (a set of strings is in PYTHONHASHSEED
+            # order)
+            subjects = sorted(set(now) | set(self.robot_facts))
+            changed = {s: self.robot_facts.get(s, []) for s in subjects
+                       if now.get(s, []) != self.robot_facts.get(s, [])}
+            if changed:
+                kb.update_robot(changed, step=self.step, cause=cause)
         touched, self._touched = sorted(self._touched), set()
         for human, subject in touched:
             facts = self.human_facts.get(human, {}).get(subject)
@@ -110,6 +119,7 @@ class WorldSnapshot:
         self.situation.reasoner.restore(self.reasoner)
         self.situation.step = self.step
         kb.rewind_provenance(self.provenance)
+        self._robot_revision = kb.revision(robot)
 
     def _placeholders(self, subject: str, relations: list[str]) -> list[tuple[str, str]]:
         """One fact per withdrawn relation, to be withdrawn again (the markers are what
