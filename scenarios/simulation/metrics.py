@@ -36,7 +36,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from ontology.errors import BahisError
 
@@ -157,6 +156,8 @@ def confidence_interval(values: Sequence[float], level: float = 0.95, method: st
     if n < 2:
         return Estimate(mean, mean, mean, n)
     if method == "t":
+        from scipy import stats  # imported when an interval is computed, not by every worker
+
         half = float(stats.t.ppf(0.5 + level / 2, n - 1) * data.std(ddof=1) / math.sqrt(n))
         return Estimate(mean, mean - half, mean + half, n)
     rng = rng or np.random.default_rng(0)
@@ -176,6 +177,8 @@ def wilson_interval(successes: int, n: int, level: float = 0.95) -> Estimate:
     p = successes / n
     if n < 2:
         return Estimate(p, p, p, n)
+    from scipy import stats  # imported when an interval is computed, not by every worker
+
     z = float(stats.norm.ppf(0.5 + level / 2))
     denominator = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denominator

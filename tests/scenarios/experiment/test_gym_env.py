@@ -123,3 +123,22 @@ def test_render_ansi(world: SimulatedWorld) -> None:
     env.step(SUMMARY_ACTIONS.index("greet"))
     text = env.render()
     assert "ROBOT [greet]" in text and "USER" in text
+
+
+def test_a_restarted_manager_plays_what_a_new_one_would(world: SimulatedWorld) -> None:
+    # one manager per user, restarted every episode: after any earlier episodes (other users,
+    # false beliefs told and injected), an episode is the one a fresh environment plays
+    policy = make_policy("ba-hdc")
+    env = DialogueEnv("flat", DialogueEnvConfig(belief_aware=True), render_mode="ansi",
+                      world=world)
+    managers: dict[str, list[object]] = {}
+    for index in range(14):
+        ours = play(env, policy, seed=3, index=index)
+        assert env.task is not None
+        managers.setdefault(env.task.user, []).append(env.manager)
+        fresh = DialogueEnv("flat", DialogueEnvConfig(belief_aware=True), render_mode="ansi",
+                            world=world)
+        theirs = play(fresh, policy, seed=3, index=index)
+        assert (ours, env.render()) == (theirs, fresh.render())
+    assert any(len(ms) > 1 for ms in managers.values())
+    assert all(len(set(map(id, ms))) == 1 for ms in managers.values())  # reused, not rebuilt

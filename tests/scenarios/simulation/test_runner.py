@@ -226,3 +226,25 @@ def test_compacting_the_store_changes_no_number(monkeypatch):
     monkeypatch.setattr(kb.knowledge_base, "_COMPACT_AFTER", -1)
     compacted = run(dialogues=12, workers=1)
     assert compacted.outcomes == normal.outcomes
+
+
+def test_commands_are_carried_out_only_for_the_log_and_change_no_outcome(monkeypatch):
+    """An unlogged run does not carry the robot's commands out (the reset would undo them and
+    no outcome reads them); a logged one does, and the dialogues after each are the same."""
+    from scenarios.simulation import runner as module
+    from scenarios.simulation.runner import DialogueRunner, RunnerSpec
+
+    executed: list[object] = []
+    real = module.execute
+    monkeypatch.setattr(module, "execute",
+                        lambda *args, **kwargs: executed.append(args[1]) or real(*args, **kwargs))
+    spec = RunnerSpec("flat", "ba-hdc", SimulationConfig(fb_ratio=0.5), 4)
+    plain = DialogueRunner(spec)
+    outcomes = [plain.run(i)[0] for i in range(16)]
+    assert executed == []
+    logged = DialogueRunner(replace(spec, log=True))
+    records = [logged.run(i) for i in range(16)]
+    carried_out = [r["execution"] for _, r in records if r["execution"] is not None]
+    assert len(executed) == len(carried_out) > 4
+    assert any(e.get("perceived") for e in carried_out)  # someone saw the world change
+    assert [o for o, _ in records] == outcomes

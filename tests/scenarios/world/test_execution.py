@@ -98,3 +98,23 @@ def test_a_command_about_something_not_in_the_world_is_refused(flat):
         execute(flat, ("bring", "KITCHEN_TABLE", "ALICE"))
     with pytest.raises(ExecutionError, match="no such place"):
         execute(flat, ("move", "BROWN_BOOK", "GARDEN"))
+
+
+def test_a_reset_reads_the_robots_graph_only_when_something_wrote_it(world, monkeypatch):
+    situation, snapshot = world
+    kb = situation.kb
+    snapshot.restore()
+    before = kb.facts(kb.robot)
+    read: list[object] = []
+    facts = kb.facts
+    monkeypatch.setattr(kb, "facts", lambda agent=None: read.append(agent) or facts(agent))
+    for _ in range(2):  # the reset after a reset that rewrote the graph is not fooled either
+        execute(situation, ("move", "GREEN_BOOK", "SHELF"))
+        assert ("isOn", "SHELF") in kb.facts_about(None, "GREEN_BOOK")
+        snapshot.restore()
+        assert kb.robot in read and facts(kb.robot) == before
+        read.clear()
+    kb.tell("ALICE", {"BROWN_BOOK": kb.facts_about(None, "BROWN_BOOK")}, step=9)  # hers only
+    snapshot.restore()
+    assert kb.robot not in read
+    assert {d.subject for d in kb.divergences("ALICE")} == {"BROWN_BOOK"}  # hers is back
