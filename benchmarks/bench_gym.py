@@ -15,8 +15,9 @@ interleaved. Prints one JSON line per round and a summary line::
     {"name": "summary", "steps_per_s": ..., "episodes_per_s": ..., "dialogues_per_s": ...,
      "steps_per_episode": ...}
 
-The environment's episodes skip the command's execution in the world (an episode's outcome is
-decided when the command is issued), so an episode is cheaper than a simulated dialogue.
+Neither loop carries the command out in the world (an episode's or an unlogged dialogue's
+outcome is decided when the command is issued), and both restart one dialogue manager per user,
+so an episode costs about what a simulated dialogue does.
 
 Usage: ``python benchmarks/bench_gym.py [--episodes N] [--repeats R] [--policy P] [--quick]``
 """

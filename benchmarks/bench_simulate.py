@@ -10,7 +10,8 @@ Prints one JSON line per case::
 
 - ``breakdown`` splits one dialogue's time, in one process after warm-up, between the dialogue
   manager (``respond``/``start``: belief update, policy, generation), the execution in the
-  world (fission and perception), the world reset, and the rest (simulated user, channel, task
+  world (fission and perception: only logged runs carry commands out, so 0 here, as in an
+  unlogged ``bahis simulate``), the world reset, and the rest (simulated user, channel, task
   sampling), with the manager's per-turn latency (median, p99);
 - ``steady`` is what long runs approach: every worker process builds its world and warms up,
   then all start together on their share of the dialogues; the rate is all dialogues over the

@@ -4,8 +4,9 @@ One dialogue: reset the world (`scenarios.world.snapshot`), draw a task
 (`scenarios.simulation.tasks`: FB or classic by the exact ratio, injected beliefs applied), pick
 the user profile (round-robin over the profiles), let the simulated user
 (`scenarios.simulation.user`) talk to the dialogue manager through the error channel
-(`scenarios.simulation.channel`), execute the robot's command in the world
-(`scenarios.world.execution`), score it (`scenarios.simulation.metrics`).
+(`scenarios.simulation.channel`), score the robot's command (`scenarios.simulation.metrics`)
+and, when logging, carry it out in the world for the log (`scenarios.world.execution`;
+`SimulationConfig.execute`).
 
 Reproducibility: every random draw of dialogue ``i`` comes from generators spawned from
 ``SeedSequence(seed, spawn_key=(i,))`` (task, user, channel, policy: one stream each), and
