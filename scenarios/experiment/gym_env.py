@@ -201,7 +201,9 @@ class DialogueEnv(gymnasium.Env[np.ndarray, np.int64]):
         world: a `SimulatedWorld` of the same scenario to share (several environments in one
             process, used one episode at a time); built when None.
 
-    Attributes beyond Gymnasium's: ``task``, ``user`` and ``manager`` of the current episode,
+    Attributes beyond Gymnasium's: ``task``, ``user`` and ``manager`` of the current episode
+    (the environment keeps one manager per user and restarts it for each of her episodes: keep
+    what you need of an episode, e.g. ``manager.turns``, before the next `reset`),
     ``policy_rng`` (the episode's ``policy`` stream, for policies that draw: ties, random
     choices), ``outcome`` once it ended.
     """
