@@ -205,7 +205,9 @@ def test_the_provenance_after_300_dialogues_is_what_it_was_after_the_first():
     answers `provenance` with every past dialogue's records."""
     from scenarios.simulation.runner import DialogueRunner, RunnerSpec
 
-    runner = DialogueRunner(RunnerSpec("flat", "oracle", SimulationConfig(fb_ratio=1.0), 3))
+    # logged: the commands are carried out, and what people perceive of them is recorded too
+    runner = DialogueRunner(RunnerSpec("flat", "oracle", SimulationConfig(fb_ratio=1.0), 3,
+                                       log=True))
     kb = runner.kb
     before = len(kb.quads())
     runner.run(0)
