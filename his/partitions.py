@@ -104,15 +104,18 @@ class Partition:
         child.lineage = (*self.lineage, split)
         child._functional = self._functional
         pos, neg = self._pos, self._neg
+        slot, value = split.slot, split.value
         if split.positive:
+            values = pos.get(slot)
             pos = dict(pos)
-            pos[split.slot] = pos.get(split.slot, frozenset()) | {split.value}
+            pos[slot] = _single(value) if values is None else values | {value}
         else:
+            values = neg.get(slot)
             neg = dict(neg)
-            neg[split.slot] = neg.get(split.slot, frozenset()) | {split.value}
+            neg[slot] = _single(value) if values is None else values | {value}
         child._pos = pos
         child._neg = neg
-        child._hash = hash((self._hash, split.slot, split.value, split.positive))
+        child._hash = hash((self._hash, slot, value, split.positive))
         child._key = None
         child._sorted = None
         child._parent = self
@@ -238,38 +241,8 @@ class Partition:
         return self._pair(splits)
 
     def _pair(self, splits: tuple[Split, Split]) -> tuple[Partition, Partition]:
-        """`_child` of both splits of one item (``slot=value`` first), built together: a
-        turn splits a hundred partitions, and the two children share all but one constraint
-        set."""
-        yes_split, no_split = splits
-        slot, value = yes_split.slot, yes_split.value
-        lineage, functional, h = self.lineage, self._functional, self._hash
-        pos, neg = self._pos, self._neg
-        values = pos.get(slot)
-        grown = dict(pos)
-        grown[slot] = _single(value) if values is None else values | {value}
-        yes = Partition.__new__(Partition)
-        yes.lineage = lineage + (yes_split,)
-        yes._functional = functional
-        yes._pos = grown
-        yes._neg = neg
-        yes._hash = hash((h, slot, value, True))
-        yes._key = None
-        yes._sorted = None
-        yes._parent = self
-        values = neg.get(slot)
-        grown = dict(neg)
-        grown[slot] = _single(value) if values is None else values | {value}
-        no = Partition.__new__(Partition)
-        no.lineage = lineage + (no_split,)
-        no._functional = functional
-        no._pos = pos
-        no._neg = grown
-        no._hash = hash((h, slot, value, False))
-        no._key = None
-        no._sorted = None
-        no._parent = self
-        return yes, no
+        """`_child` of both splits of one item (``slot=value`` first)."""
+        return self._child(splits[0]), self._child(splits[1])
 
     def dropping(self, slots: frozenset[str]) -> Partition:
         """The partition without its constraints on some slots (a relaxation: "a brown book"
