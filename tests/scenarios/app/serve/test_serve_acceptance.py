@@ -12,58 +12,19 @@ token is 401.
 
 from __future__ import annotations
 
-import os
-import signal
-import socket
-import subprocess
-import sys
-import time
-from pathlib import Path
-
 import pytest
+from serve_support import start_server, stop_server
 
 from scenarios.app.client import Client, ClientError
 
-ROOT = Path(__file__).resolve().parents[4]
 TOKEN = "acceptance-token"
-START_TIMEOUT_S = 120.0
-
-
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
 
 
 @pytest.fixture
 def server():
-    port = _free_port()
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--port", str(port),
-         "--token", TOKEN],
-        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    url = f"http://127.0.0.1:{port}"
-    client = Client(url, token=TOKEN, timeout=60)
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while True:
-        try:
-            client.agents()
-            break
-        except ClientError:
-            if process.poll() is not None or time.monotonic() > deadline:
-                process.kill()
-                out, err = process.communicate()
-                pytest.fail(f"the server did not start: {err[-2000:]}")
-            time.sleep(0.2)
+    process, client = start_server(token=TOKEN)
     yield client, process
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+    stop_server(process)
 
 
 def test_the_acceptance_script(server):

@@ -4,51 +4,16 @@ SPARQL server; the journal refuses what it cannot restore."""
 from __future__ import annotations
 
 import json
-import os
 import signal
-import subprocess
-import sys
-import time
-from pathlib import Path
 
 import pytest
+from serve_support import start_server, stop_server
 
 from kb import KBConfig
 from scenarios.app.client import Client, ClientError, Dialogue
 from scenarios.app.serve import Service
 from scenarios.app.serve.journal import JOURNAL_NAME, Header, Journal, JournalError, empty_store
 from scenarios.app.serve.run import open_world
-
-ROOT = Path(__file__).resolve().parents[4]
-START_TIMEOUT_S = 120.0
-
-
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
-def _start(store: Path) -> tuple[subprocess.Popen[str], Client]:
-    port = _free_port()
-    process = subprocess.Popen(
-        [sys.executable, "-m", "scenarios.app.cli", "serve", "flat", "--port", str(port),
-         "--kb", str(store)],
-        cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE, text=True)
-    client = Client(f"http://127.0.0.1:{port}", timeout=60)
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while True:
-        try:
-            client.agents()
-            return process, client
-        except ClientError:
-            if process.poll() is not None or time.monotonic() > deadline:
-                process.kill()
-                pytest.fail(f"the server did not start: {process.communicate()[1][-2000:]}")
-            time.sleep(0.1)
 
 
 def _everything(client: Client) -> dict[str, object]:
@@ -60,7 +25,7 @@ def _everything(client: Client) -> dict[str, object]:
 
 def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
     store = tmp_path / "kb"
-    process, client = _start(store)
+    process, client = start_server("--kb", str(store))
     try:
         client.perceive(objects=[{"id": "GREEN_BOOK", "position": [11.4, 3.55, 0.55]}],
                         agents=[{"id": "BOB", "position": [6.0, 1.0], "yaw_deg": 45}])
@@ -81,7 +46,7 @@ def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
                                         .splitlines()[1:])]
     assert kinds == ["perception", "event", "dialogue", "tell", "execute"]
 
-    process, client = _start(store)
+    process, client = start_server("--kb", str(store))
     try:
         after = _everything(client)
         for key in before:
@@ -91,12 +56,7 @@ def test_kill_9_and_a_restart_keep_every_committed_fact(tmp_path):
         assert lost.value.status == 404
         assert client.dialogue("BOB").id != dialogue.id  # ids are not reused
     finally:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+        stop_server(process)
 
 
 @pytest.fixture
