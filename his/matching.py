@@ -305,9 +305,18 @@ class Matcher:
         The set is an intersection of atoms (and complements of atoms), so a partition split
         from one whose set is known costs one operation: the atom of its last split.
         """
+        return self._robot(partition, self._record(partition))
+
+    def _record(self, partition: Partition) -> list[int | None]:
+        """The partition's masks as far as known: the robot's view, the user's own, her
+        effective view (`user_mask`); made empty on first use."""
         node = self._nodes.get(partition)
         if node is None:
             node = self._nodes[partition] = [None, None, None]
+        return node
+
+    def _robot(self, partition: Partition, node: list[int | None]) -> int:
+        """`mask` from the partition's record ``node``, filled in if need be."""
         found = node[0]
         if found is None:
             found = node[0] = self._fill(partition, 0, ROBOT_VIEW)
@@ -323,10 +332,7 @@ class Matcher:
         last = partition.lineage[-1]
         if last.positive and last.slot == OBJECT:
             return self._scratch(partition, view)  # the identity starts afresh
-        nodes = self._nodes
-        parent_node = nodes.get(parent)
-        if parent_node is None:
-            parent_node = nodes[parent] = [None, None, None]
+        parent_node = self._record(parent)
         known = parent_node[index]
         if known is None:
             known = parent_node[index] = self._fill(parent, index, view)
@@ -336,12 +342,8 @@ class Matcher:
     def either_mask(self, partition: Partition) -> int:
         """What fits in either view (the robot's, or the user's as `user_mask` reads it):
         `mask` and `user_mask` from one look-up of the partition's record."""
-        node = self._nodes.get(partition)
-        if node is None:
-            node = self._nodes[partition] = [None, None, None]
-        robot = node[0]
-        if robot is None:
-            robot = node[0] = self._fill(partition, 0, ROBOT_VIEW)
+        node = self._record(partition)
+        robot = self._robot(partition, node)
         user = node[2]
         if user is None:
             user = self._user_mask(partition, node)
@@ -374,6 +376,7 @@ class Matcher:
         split, or a pair not built by `Partition.split` from one parent, takes the general
         path."""
         nodes, user, effective, fill = self._nodes, self.user, self._effective, self._fill
+        record_of, robot_of = self._record, self._robot
         static = slot in self._static_slots
         relation = slot in self._relations
         atoms: list[int] = []  # the robot's atom, then (a relation, either) the user's
@@ -391,12 +394,8 @@ class Matcher:
                     or not last.positive or last.slot != slot or last.value != value
                     or slot == OBJECT):
                 return self._single_masks(yes, no, either)
-            record = nodes.get(parent)
-            if record is None:
-                record = nodes[parent] = [None, None, None]
-            robot = record[0]
-            if robot is None:
-                robot = record[0] = fill(parent, 0, ROBOT_VIEW)
+            record = record_of(parent)
+            robot = robot_of(parent, record)
             identity = bool(parent.positive(OBJECT))  # the children's too: not split on it
             # the command selects no object, nor a location once the identity is fixed
             passes = not static and (not relation or identity)
@@ -581,18 +580,14 @@ class Matcher:
     def user_mask(self, partition: Partition) -> int:
         """The objects the partition picks in the user's effective view (see `views`), as a
         mask, by atom algebra."""
-        node = self._nodes.get(partition)
-        if node is None:
-            node = self._nodes[partition] = [None, None, None]
+        node = self._record(partition)
         found = node[2]
         if found is None:
             found = self._user_mask(partition, node)
         return found
 
     def _user_mask(self, partition: Partition, node: list[int | None]) -> int:
-        robot = node[0]
-        if robot is None:
-            robot = node[0] = self._fill(partition, 0, ROBOT_VIEW)
+        robot = self._robot(partition, node)
         if partition.positive(OBJECT):
             found = robot
         else:
