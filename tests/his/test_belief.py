@@ -132,6 +132,22 @@ def test_accepting_a_deny_fixes_the_object_she_means(kb) -> None:
     assert top.relation("isOn", "KITCHEN_TABLE") == "no"  # she said bedside table
 
 
+def random_nbest(rng: np.random.Generator, slots: list, acts: list[str],
+                 fewest_items: int) -> NBest:
+    """One to five readings of random acts, each with ``fewest_items`` to three items (a
+    fifth of them negated) and a random confidence."""
+    hyps = []
+    for _ in range(int(rng.integers(1, 6))):
+        items = []
+        for slot in rng.choice(len(slots), size=int(rng.integers(fewest_items, 4)),
+                               replace=False):
+            s = slots[int(slot)]
+            items.append(Item(s.name, str(rng.choice(s.values)), bool(rng.random() < 0.2)))
+        act = str(rng.choice(acts))
+        hyps.append(Hypothesis(DialogueAct(act, tuple(items)), float(rng.random()) + 0.01))
+    return NBest(hyps)
+
+
 def test_fifty_noisy_turns_stay_under_the_caps(kb) -> None:
     config = {"max_partitions": 16, "max_hypotheses": 32}
     belief = belief_for(kb, **config)
@@ -143,15 +159,8 @@ def test_fifty_noisy_turns_stay_under_the_caps(kb) -> None:
               DialogueAct.parse("select(hasColor=red,hasColor=blue)")]
     slots = [s for s in model.slots.values() if s.values and s.kind != "object"]
     for _ in range(50):
-        hyps = []
-        for _ in range(int(rng.integers(1, 6))):
-            items = []
-            for slot in rng.choice(len(slots), size=int(rng.integers(0, 4)), replace=False):
-                s = slots[int(slot)]
-                items.append(Item(s.name, str(rng.choice(s.values)), bool(rng.random() < 0.2)))
-            hyps.append(Hypothesis(DialogueAct(str(rng.choice(acts)), tuple(items)),
-                                   float(rng.random()) + 0.01))
-        belief.update(NBest(hyps), system[int(rng.integers(len(system)))])
+        belief.update(random_nbest(rng, slots, acts, fewest_items=0),
+                      system[int(rng.integers(len(system)))])
         assert belief.n_partitions <= config["max_partitions"]
         assert belief.n_hypotheses <= config["max_hypotheses"]
         assert total(belief) == pytest.approx(1.0)
@@ -197,15 +206,9 @@ def noisy_belief(kb, turns: int, seed: int) -> BeliefState:
               DialogueAct.parse("confirm(task=BringTask,type=Book)"),
               DialogueAct.parse("select(hasColor=red,hasColor=brown)")]
     for _ in range(turns):
-        hyps = []
-        for _ in range(int(rng.integers(1, 6))):
-            items = []
-            for slot in rng.choice(len(slots), size=int(rng.integers(1, 4)), replace=False):
-                s = slots[int(slot)]
-                items.append(Item(s.name, str(rng.choice(s.values)), bool(rng.random() < 0.2)))
-            act = str(rng.choice(["inform", "negate", "affirm", "deny"]))
-            hyps.append(Hypothesis(DialogueAct(act, tuple(items)), float(rng.random()) + 0.01))
-        belief.update(NBest(hyps), system[int(rng.integers(len(system)))])
+        belief.update(random_nbest(rng, slots, ["inform", "negate", "affirm", "deny"],
+                                   fewest_items=1),
+                      system[int(rng.integers(len(system)))])
     return belief
 
 
