@@ -349,15 +349,6 @@ class Matcher:
             user = self._user_mask(partition, node)
         return robot | user
 
-    def split_masks(self, yes: Partition, no: Partition, either: bool) -> tuple[int, int]:
-        """`mask` (``either``: `either_mask`) of the two children of one split, ``yes`` (its
-        last split positive) and ``no``, from their parent's record read once (see
-        `splitter`)."""
-        last = yes.lineage[-1] if yes.lineage else None
-        if last is None:
-            return self._single_masks(yes, no, either)
-        return self.splitter(last.slot, last.value, either)(yes, no)
-
     def _single_masks(self, yes: Partition, no: Partition, either: bool) -> tuple[int, int]:
         if either:
             return self.either_mask(yes), self.either_mask(no)
@@ -366,7 +357,8 @@ class Matcher:
     def splitter(
         self, slot: str, value: str, either: bool
     ) -> Callable[[Partition, Partition], tuple[int, int]]:
-        """`split_masks` for every pair of children split on ``slot=value`` until the next
+        """`mask` (``either``: `either_mask`) of both children of every split on ``slot=value``
+        (``yes``, its last split positive, and ``no``) until the next
         `refresh`, with what depends on the item only (its atoms, read when first needed)
         worked out once.
 

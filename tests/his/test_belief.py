@@ -213,7 +213,7 @@ def noisy_belief(kb, turns: int, seed: int) -> BeliefState:
 
 
 def test_a_pair_of_childrens_masks_is_what_each_child_matches(kb) -> None:
-    """`Matcher.split_masks` reads the parent once for both children: the same objects as
+    """`Matcher.splitter` reads the parent once for both children: the same objects as
     matching each child on its own, in the robot's view and in either view."""
     belief = noisy_belief(kb, turns=12, seed=5)
     model = belief.model
@@ -224,7 +224,8 @@ def test_a_pair_of_childrens_masks_is_what_each_child_matches(kb) -> None:
         paired, single = Matcher(kb, model, "ALICE"), Matcher(kb, model, "ALICE")
         differ = 0
         for yes, no in pairs:
-            found = paired.split_masks(yes, no, either)
+            last = yes.lineage[-1]
+            found = paired.splitter(last.slot, last.value, either)(yes, no)
             if either:
                 expected = single.either_mask(yes), single.either_mask(no)
                 differ += expected != (single.mask(yes), single.mask(no))
